@@ -1,0 +1,278 @@
+"""Equations of state as Numba kernels (Section 2.2 of the paper).
+
+Internally ``V = 1/rho`` (m^3/kg) and ``P = p`` (Pa): the paper's scaled variables with
+``rho_ref = 1``; the user's ``rho_ref`` only scales the mass coordinate for I/O.
+
+Every kernel takes the parameter table ``params`` and a row index (see
+:mod:`emuscl.materials` for the columns) and dispatches on the phase code stored in
+that row.
+
+Solid and water share one curve. Measured from a state ``s = (V_s, P_s)`` by the
+logarithmic compression ``delta = ln(V_s/V)``, the simple tension/compression curve
+(2.5a) of the hydro-elasto-plastic solid is
+
+    P(delta) - P_s = a_s/beta * expm1(beta delta) + 4/3 G clip(delta, delta_1, delta_2)
+
+with ``a_s = m (V_a/V_s)^beta`` (the Murnaghan tangent modulus at ``s``),
+``delta_1 = ln(V_s/V_1) = -(2 tau_s + Y)/(2G)`` and ``delta_2 = ln(V_s/V_2) =
+(Y - 2 tau_s)/(2G)`` the tension and compression yield points (2.5b,c). The Tait
+equation (2.7) is the same curve with ``m = alpha k p_a``, ``beta = alpha`` and no shear.
+Writing the curve this way keeps ``P - P_s`` and ``V_s - V`` free of cancellation for
+weak waves.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .materials import (
+    BETA,
+    BULK_M,
+    GAMMA,
+    GAS,
+    P_A,
+    P_V,
+    PHASE,
+    RHO_A,
+    SHEAR_G,
+    SOLID,
+    TAIT_ALPHA,
+    TAIT_K,
+    WATER,
+    YIELD_Y,
+)
+
+JIT = dict(cache=True, nogil=True)
+
+
+@njit(**JIT)
+def phase_of(params, row):
+    """Phase code of a parameter row; row -1 is vacuum."""
+    if row < 0:
+        return 0
+    return int(params[row, PHASE])
+
+
+@njit(**JIT)
+def curve_constants(params, row):
+    """(m, beta, G, Y, V_a, p_a) of the Murnaghan-type curve of a solid or water row.
+
+    Water: m = alpha k p_a, beta = alpha, G = Y = 0 (2.7).
+    """
+    v_a = 1.0 / params[row, RHO_A]
+    p_a = params[row, P_A]
+    if int(params[row, PHASE]) == SOLID:
+        return (params[row, BULK_M], params[row, BETA], params[row, SHEAR_G],
+                params[row, YIELD_Y], v_a, p_a)
+    alpha = params[row, TAIT_ALPHA]
+    return (alpha * params[row, TAIT_K] * p_a, alpha, 0.0, 0.0, v_a, p_a)
+
+
+@njit(**JIT)
+def murnaghan_w(params, row, V):
+    """Hydrostatic pressure w(V) (2.3b); for water rows the Tait pressure (2.7)."""
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    return m / beta * ((v_a / V) ** beta - 1.0) + p_a
+
+
+@njit(**JIT)
+def solid_tau(params, row, V, P):
+    """Shear stress of a solid state from (V, P): tau = 3/4 (P - w(V)) (2.3a)."""
+    return 0.75 * (P - murnaghan_w(params, row, V))
+
+
+@njit(**JIT)
+def clipped_tau(params, row, V, P):
+    """tau of (V, P) clipped to the Huber-Mises range [-Y/2, Y/2] (2.3c)."""
+    if int(params[row, PHASE]) != SOLID:
+        return 0.0
+    half_y = 0.5 * params[row, YIELD_Y]
+    tau = solid_tau(params, row, V, P)
+    return min(max(tau, -half_y), half_y)
+
+
+@njit(**JIT)
+def yield_deltas(params, row, tau_s):
+    """(delta_1, delta_2) = (ln V_s/V_1, ln V_s/V_2) from (2.5b,c); (0, 0) for water."""
+    if int(params[row, PHASE]) != SOLID:
+        return 0.0, 0.0
+    G = params[row, SHEAR_G]
+    Y = params[row, YIELD_Y]
+    return -(2.0 * tau_s + Y) / (2.0 * G), (Y - 2.0 * tau_s) / (2.0 * G)
+
+
+@njit(**JIT)
+def _expm1_over(x, k):
+    """expm1(k x)/k, continuous as k -> 0."""
+    if abs(k * x) < 1e-300 or k == 0.0:
+        return x
+    return math.expm1(k * x) / k
+
+
+@njit(**JIT)
+def curve_dp(a_s, beta, G, d1, d2, delta):
+    """P(delta) - P_s on the curve through s (see the module docstring)."""
+    return a_s * _expm1_over(delta, beta) + (4.0 / 3.0) * G * min(max(delta, d1), d2)
+
+
+@njit(**JIT)
+def curve_dp_ddelta(a_s, beta, G, d1, d2, delta):
+    """dP/d(delta); the elastic branch includes 4G/3 (both limits are elastic)."""
+    slope = a_s * math.exp(beta * delta)
+    if d1 <= delta <= d2:
+        slope += (4.0 / 3.0) * G
+    return slope
+
+
+@njit(**JIT)
+def curve_delta(a_s, beta, G, d1, d2, dp):
+    """Invert curve_dp: the delta at which P - P_s = dp (nan below the curve's floor).
+
+    The plastic branches are inverted in closed form; the elastic branch (convex,
+    increasing in delta) by Newton from its tangent at s, which converges monotonically
+    from above (Section 3.1: 'converges if its initial value is set as V_2').
+    """
+    dp1 = curve_dp(a_s, beta, G, d1, d2, d1)
+    dp2 = curve_dp(a_s, beta, G, d1, d2, d2)
+    if dp > dp2 or dp < dp1:
+        shift = (4.0 / 3.0) * G * (d2 if dp > dp2 else d1)
+        arg = beta * (dp - shift) / a_s
+        if arg <= -1.0:
+            return math.nan
+        return math.log1p(arg) / beta
+    if G == 0.0:
+        return 0.0
+    delta = dp / (a_s + (4.0 / 3.0) * G)
+    for _ in range(60):
+        g = a_s * _expm1_over(delta, beta) + (4.0 / 3.0) * G * delta - dp
+        slope = a_s * math.exp(beta * delta) + (4.0 / 3.0) * G
+        step = g / slope
+        delta -= step
+        if abs(step) <= 1e-13 * abs(delta) or step == 0.0:
+            break
+    return min(max(delta, d1), d2)
+
+
+@njit(**JIT)
+def curve_lagrangian_c2(a_s, beta, G, d1, d2, v_s, delta):
+    """C^2 = -dP/dV on the curve at delta (C = rho c, the Lagrangian sound speed)."""
+    return curve_dp_ddelta(a_s, beta, G, d1, d2, delta) * math.exp(delta) / v_s
+
+
+@njit(**JIT)
+def tangent_modulus(params, row, V):
+    """a = m (V_a/V)^beta: the hydrostatic tangent modulus -V dw/dV at V."""
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    return m * (v_a / V) ** beta
+
+
+@njit(**JIT)
+def water_pressure(params, row, V):
+    """Tait pressure (2.7), (5.5)."""
+    return murnaghan_w(params, row, V)
+
+
+@njit(**JIT)
+def water_volume(params, row, P):
+    """V on the Tait curve (2.7) at pressure P (nan below p_a (1 - k))."""
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    arg = beta * (P - p_a) / m
+    if arg <= -1.0:
+        return math.nan
+    return v_a * math.exp(-math.log1p(arg) / beta)
+
+
+@njit(**JIT)
+def gas_pressure(params, row, V, u, E):
+    """Ideal-gas pressure from conserved averages (5.6)."""
+    return (params[row, GAMMA] - 1.0) / V * (E - 0.5 * u * u)
+
+
+@njit(**JIT)
+def gas_energy(params, row, V, u, P):
+    """Total specific energy E = P V/(gamma - 1) + u^2/2 (2.8)."""
+    return P * V / (params[row, GAMMA] - 1.0) + 0.5 * u * u
+
+
+@njit(**JIT)
+def lagrangian_sound_speed(params, row, V, P):
+    """C = sqrt(-dP/dV) of a state on its own simple-tension/compression curve.
+
+    For a solid strictly inside the elastic range the elastic modulus applies; a state
+    on a yield line takes the elastic value (the speed of the wave leaving it either
+    way is bounded by it). Used for time steps and acoustic estimates.
+    """
+    phase = int(params[row, PHASE])
+    if phase == GAS:
+        return math.sqrt(max(params[row, GAMMA] * P / V, 0.0))
+    a = tangent_modulus(params, row, V)
+    if phase == SOLID:
+        a += (4.0 / 3.0) * params[row, SHEAR_G]
+    return math.sqrt(a / V)
+
+
+@njit(**JIT)
+def minimum_pressure(params, row):
+    """The lowest pressure the EOS reaches (V -> inf): p_a - m/beta - 2Y/3, p_a(1-k), 0."""
+    phase = int(params[row, PHASE])
+    if phase == GAS:
+        return 0.0
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    return p_a - m / beta - 2.0 * Y / 3.0
+
+
+@njit(**JIT)
+def solid_update(params, row, V_old, tau_old, V_new):
+    """Cell pressure and shear after a step (5.4): tau from Hooke (5.4a), clipped at yield.
+
+    Returns (P_new, tau_new). The comparison with V_1, V_2 of (5.4b-d) is the same as
+    clipping tau to [-Y/2, Y/2] when |tau_old| <= Y/2.
+    """
+    G = params[row, SHEAR_G]
+    half_y = 0.5 * params[row, YIELD_Y]
+    tau = tau_old - G * math.log(V_new / V_old)
+    tau = min(max(tau, -half_y), half_y)
+    return murnaghan_w(params, row, V_new) + (4.0 / 3.0) * tau, tau
+
+
+@njit(**JIT)
+def cell_pressure(params, row, V_old, tau_old, V_new, u_new, E_new):
+    """(P, tau) of a cell after the conservative update, by phase: (5.4), (5.5), (5.6)."""
+    phase = int(params[row, PHASE])
+    if phase == SOLID:
+        return solid_update(params, row, V_old, tau_old, V_new)
+    if phase == WATER:
+        return water_pressure(params, row, V_new), 0.0
+    return gas_pressure(params, row, V_new, u_new, E_new), 0.0
+
+
+@njit(**JIT)
+def specific_internal_energy(params, row, V, P, tau, u, E):
+    """e (J/kg) for output: gas from E; solid/water the elastic potential of the curve.
+
+    For solid and water only the first two equations of (2.1) are used (Section 2.1);
+    e is then the work -int P dV from the reference state along the hydrostatic curve
+    w(V) (Murnaghan/Tait potential), which is what the Lagrangian scheme conserves
+    for these phases up to plastic dissipation.
+    """
+    phase = int(params[row, PHASE])
+    if phase == GAS:
+        return E - 0.5 * u * u
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    # -int_{V_a}^{V} (w - 0) dV for w = m/beta((V_a/V)^beta - 1) + p_a
+    if beta == 1.0:
+        integral = m * v_a * math.log(V / v_a) - m * (V - v_a) + p_a * (V - v_a)
+    else:
+        integral = (m / beta * v_a ** beta * (V ** (1.0 - beta) - v_a ** (1.0 - beta))
+                    / (1.0 - beta) - (m / beta - p_a) * (V - v_a))
+    return -integral
+
+
+@njit(**JIT)
+def threshold(params, row):
+    """p_v of a material row (2.9); vacuum rows have none (0)."""
+    if row < 0:
+        return 0.0
+    return params[row, P_V]

@@ -1,0 +1,240 @@
+"""Material models, the built-in library, and packing into the kernel parameter table.
+
+Three phase models of the paper (Section 2.2) and vacuum:
+
+* :class:`Solid` -- the hydro-elasto-plastic body (2.3): Murnaghan hydrostatic part
+  ``w(V) = m/beta ((V_a/V)^beta - 1) + p_a`` (2.3b), Hooke's shear modulus ``G`` and the
+  Huber-Mises yield stress ``Y`` (2.3c,d). ``beta = 1`` is the elastic-perfectly plastic
+  model (2.6). Fracture threshold ``p_v`` (2.9) and the Tuler-Butcher fatigue parameters
+  ``p_f, lambda, K`` (2.10).
+* :class:`Water` -- the Tait equation (2.7), cavitation threshold ``p_v <= 0``.
+* :class:`IdealGas` -- ``p = (gamma - 1) rho e`` (2.8), ``p_v = 0``.
+
+Kernels never see these records: :func:`pack` turns a sequence of materials into a
+float64 table ``params[row, column]`` whose column indices are the module constants
+below, with the phase code in column ``PHASE``. Vacuum is the row ``-1``.
+
+All values are SI: densities kg/m^3, pressures and moduli Pa, K in s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Union
+
+import numpy as np
+
+# Phase codes (column PHASE of the parameter table).
+VACUUM = 0
+SOLID = 1
+WATER = 2
+GAS = 3
+PHASE_NAMES = {VACUUM: "vacuum", SOLID: "solid", WATER: "water", GAS: "gas"}
+
+# Columns common to every phase.
+PHASE = 0
+P_V = 1  # fracture / cavitation threshold p_v (2.9), Pa
+RHO_A = 2  # reference (ambient) density, kg/m^3
+P_A = 3  # reference (ambient) pressure, Pa
+# Solid columns.
+BULK_M = 4  # m of (2.3b), Pa
+BETA = 5  # beta of (2.3b)
+SHEAR_G = 6  # G of (2.3d), Pa
+YIELD_Y = 7  # Y of (2.3c), Pa
+TB_PF = 8  # Tuler-Butcher p_f (2.10), Pa
+TB_LAMBDA = 9  # Tuler-Butcher lambda
+TB_K = 10  # Tuler-Butcher K, s (inf disables the criterion)
+# Water columns (the Tait EOS is a Murnaghan curve with m = alpha k p_a, beta = alpha).
+TAIT_K = 4
+TAIT_ALPHA = 5
+# Gas column.
+GAMMA = 4
+
+N_PARAMS = 11
+
+P_ATM = 101325.0
+
+
+@dataclass(frozen=True)
+class Solid:
+    """Hydro-elasto-plastic solid (2.3)-(2.5) with fracture parameters (2.9), (2.10)."""
+
+    rho_a: float
+    m: float
+    beta: float
+    G: float
+    Y: float
+    p_v: float
+    p_a: float = P_ATM
+    p_f: float = -math.inf
+    tb_lambda: float = 1.0
+    K: float = math.inf
+    source: str = ""
+    model: str = field(default="solid", init=False)
+
+    def validate(self) -> None:
+        _positive(self, "rho_a", "m", "G")
+        if not self.beta >= 1.0:
+            raise ValueError("beta must be >= 1 (Section 2.2)")
+        if not self.Y >= 0.0:
+            raise ValueError("Y must be >= 0")
+        if not self.p_v < 0.0:
+            raise ValueError("p_v of a solid must be < 0 (Section 2.3)")
+        p_min = self.p_a - self.m / self.beta - 2.0 * self.Y / 3.0
+        if not self.p_v > p_min:
+            raise ValueError(
+                f"p_v = {self.p_v:g} Pa lies below the lowest pressure the EOS reaches "
+                f"({p_min:g} Pa)"
+            )
+        if not self.tb_lambda > 0.0:
+            raise ValueError("tb_lambda must be > 0")
+        if not self.K > 0.0:
+            raise ValueError("K must be > 0 (inf disables the Tuler-Butcher criterion)")
+        if math.isfinite(self.K) and not (math.isfinite(self.p_f) and self.p_f != 0.0):
+            raise ValueError("p_f must be finite and nonzero when K is finite")
+
+
+@dataclass(frozen=True)
+class Water:
+    """Tait water (2.7); p_v <= 0 is the cavitation threshold."""
+
+    rho_a: float = 1000.0
+    p_a: float = P_ATM
+    k: float = 3045.0
+    alpha: float = 7.15
+    p_v: float = 0.0
+    source: str = ""
+    model: str = field(default="water", init=False)
+
+    def validate(self) -> None:
+        _positive(self, "rho_a", "p_a", "k")
+        if not self.alpha > 1.0:
+            raise ValueError("alpha must be > 1")
+        if not self.p_v <= 0.0:
+            raise ValueError("p_v of water must be <= 0 (Section 2.3)")
+        if not self.p_v > self.p_a * (1.0 - self.k):
+            raise ValueError(
+                f"p_v = {self.p_v:g} Pa lies below the lowest Tait pressure "
+                f"{self.p_a * (1.0 - self.k):g} Pa"
+            )
+
+
+@dataclass(frozen=True)
+class IdealGas:
+    """Ideal gas (2.8); gases carry no tension, p_v = 0."""
+
+    gamma: float
+    source: str = ""
+    model: str = field(default="gas", init=False)
+
+    @property
+    def p_v(self) -> float:
+        return 0.0
+
+    def validate(self) -> None:
+        if not (self.gamma > 1.0 and math.isfinite(self.gamma)):
+            raise ValueError("gamma must be > 1")
+
+
+Material = Union[Solid, Water, IdealGas]
+MODELS = {"solid": Solid, "water": Water, "gas": IdealGas}
+
+
+def _positive(record, *names: str) -> None:
+    for name in names:
+        value = getattr(record, name)
+        if not (value > 0.0 and math.isfinite(value)):
+            raise ValueError(f"{name} must be a positive finite number")
+
+
+_PAPER = "Tang & Sotiropoulos (1999), J. Comput. Phys. 151"
+
+LIBRARY: dict[str, Material] = {
+    "steel": Solid(
+        rho_a=7800.0,
+        m=2.225e11,
+        beta=3.7,
+        G=8.53e10,
+        Y=9.79e8,
+        p_v=-2.0e10,
+        p_f=-1.9292e9,
+        tb_lambda=1.33,
+        K=3.35e-6,
+        source=f"{_PAPER}, Table I (after Chu et al. [15]); p_a = 1 atm",
+    ),
+    "rock": Solid(
+        rho_a=2300.0,
+        m=2.528e10,
+        beta=1.0,
+        G=1.002e10,
+        Y=1.2159e7,
+        p_v=-1.0e9,
+        source=(
+            f"{_PAPER}, Table III (beta = 1, elastic-perfectly plastic); p_v is not given "
+            "there: -1e9 Pa is an emuscl choice (no fracture in Section 6.2), "
+            "Tuler-Butcher disabled"
+        ),
+    ),
+    "water": Water(
+        source=f"{_PAPER}, Eq. (2.7): Tait k = 3045, alpha = 7.15; p_v = 0 as in Section 6.3",
+    ),
+    "air": IdealGas(gamma=1.4, source="ideal diatomic gas, gamma = 1.4 (Sections 6.1-6.3)"),
+    "products": IdealGas(
+        gamma=1.4,
+        source=f"{_PAPER}, Section 6.3: detonation products as a perfect gas, gamma = 1.4",
+    ),
+}
+
+
+def material_fields(material: Material) -> dict:
+    """The user-settable fields of a material record (no ``model``)."""
+    data = asdict(material)
+    data.pop("model", None)
+    return data
+
+
+def settable_fields(model: str) -> list[str]:
+    """Names of the fields a deck may set for a model (``solid``, ``water``, ``gas``)."""
+    return [f.name for f in fields(MODELS[model]) if f.init]
+
+
+def derive(base: Material, **overrides) -> Material:
+    """A copy of ``base`` with some fields replaced (a deck's ``base = ...`` table)."""
+    return replace(base, **overrides)
+
+
+def phase_code(material: Material | None) -> int:
+    if material is None:
+        return VACUUM
+    return {"solid": SOLID, "water": WATER, "gas": GAS}[material.model]
+
+
+def pack(materials: list[Material]) -> np.ndarray:
+    """The kernel parameter table: one float64 row per material, columns as above."""
+    table = np.zeros((max(len(materials), 1), N_PARAMS))
+    for row, mat in enumerate(materials):
+        table[row, P_V] = mat.p_v
+        if isinstance(mat, Solid):
+            table[row, PHASE] = SOLID
+            table[row, RHO_A] = mat.rho_a
+            table[row, P_A] = mat.p_a
+            table[row, BULK_M] = mat.m
+            table[row, BETA] = mat.beta
+            table[row, SHEAR_G] = mat.G
+            table[row, YIELD_Y] = mat.Y
+            table[row, TB_PF] = mat.p_f
+            table[row, TB_LAMBDA] = mat.tb_lambda
+            table[row, TB_K] = mat.K
+        elif isinstance(mat, Water):
+            table[row, PHASE] = WATER
+            table[row, RHO_A] = mat.rho_a
+            table[row, P_A] = mat.p_a
+            table[row, TAIT_K] = mat.k
+            table[row, TAIT_ALPHA] = mat.alpha
+        elif isinstance(mat, IdealGas):
+            table[row, PHASE] = GAS
+            table[row, GAMMA] = mat.gamma
+        else:  # pragma: no cover - guarded by the deck models
+            raise TypeError(f"not a material: {mat!r}")
+    return table

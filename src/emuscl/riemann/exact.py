@@ -1,0 +1,288 @@
+"""The exact solid-water-gas-vacuum node Riemann solver (Section 3, (3.14)-(3.19)).
+
+:func:`solve_node` is the kernel the scheme calls at every node and the Python facade
+(:mod:`emuscl.riemann.solution`) calls once. Rows of ``params`` select the materials;
+row -1 is vacuum. It returns one flat tuple (see ``R_*`` field indices):
+
+    status, vacuum, P*, u*_left, u*_right, V*_left, V*_right, C*_left, C*_right,
+    W_left, W_right, kind_left, kind_right, iterations
+
+``W`` are the leading wave speeds (for (5.10)), ``C*`` the star sound speeds (for the
+GRP (4.4)). With a vacuum, P* = 0 on both borders (3.15) and u*_left != u*_right.
+
+Root finding (3.18): F(P) = f_l(P) + f_r(P) + u_r - u_l is increasing on (P_v, inf)
+(Lemma 3.1), so a vacuum opens iff F(P_v) >= 0 (3.2)/(3.23). Otherwise Newton's method
+runs inside a bracket [lo, hi] that it updates at every iterate and falls back to
+bisection whenever a Newton step would leave it; F is concave except at the kink
+P_2 of a solid (where its slope jumps up), so the bracket, not concavity, guarantees
+convergence.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..eos import JIT, minimum_pressure
+from .wavecurves import (
+    S_C,
+    S_P,
+    S_P2,
+    S_PHASE,
+    leading_speed,
+    needs_point3,
+    side_state,
+    side_waves,
+    wave_curve,
+    with_point3,
+)
+
+OK = 0
+NOT_CONVERGED = 1
+INVALID_STATE = 2
+
+(R_STATUS, R_VACUUM, R_P, R_U_LEFT, R_U_RIGHT, R_V_LEFT, R_V_RIGHT, R_C_LEFT, R_C_RIGHT,
+ R_W_LEFT, R_W_RIGHT, R_KIND_LEFT, R_KIND_RIGHT, R_ITERATIONS) = range(14)
+
+MAX_ITERATIONS = 100
+
+
+@njit(**JIT)
+def state_is_valid(params, row, V, u, P):
+    """A finite state inside its EOS: V > 0, P above the EOS floor (gas: P > 0)."""
+    if not (math.isfinite(V) and math.isfinite(u) and math.isfinite(P)) or V <= 0.0:
+        return False
+    if int(params[row, 0]) == 3:
+        return P > 0.0
+    return P > minimum_pressure(params, row)
+
+
+@njit(**JIT)
+def _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations):
+    """(3.15): both borders at P* = 0."""
+    u_left = math.nan
+    u_right = math.nan
+    v_left = math.nan
+    v_right = math.nan
+    c_left = 0.0
+    c_right = 0.0
+    w_left = 0.0
+    w_right = 0.0
+    kind_left = 0
+    kind_right = 0
+    if has_left:
+        if needs_point3(side_l, 0.0):
+            side_l = with_point3(side_l)
+        f, df = wave_curve(side_l, 0.0)
+        u_left = u_l - f
+        v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, 0.0)
+    if has_right:
+        if needs_point3(side_r, 0.0):
+            side_r = with_point3(side_r)
+        f, df = wave_curve(side_r, 0.0)
+        u_right = u_r + f
+        v_right, c_right, kind_right, w_right, b, c, d = side_waves(side_r, 0.0)
+    if not has_left:
+        u_left = u_right
+    if not has_right:
+        u_right = u_left
+    return (OK, 1, 0.0, u_left, u_right, v_left, v_right, c_left, c_right, w_left,
+            w_right, kind_left, kind_right, iterations)
+
+
+@njit(**JIT)
+def _failure(status, iterations):
+    nan = math.nan
+    return (status, 0, nan, nan, nan, nan, nan, nan, nan, nan, nan, 0, 0, iterations)
+
+
+@njit(**JIT)
+def _residual(side_l, side_r, du, P):
+    fl, dfl = wave_curve(side_l, P)
+    fr, dfr = wave_curve(side_r, P)
+    return fl + fr + du, dfl + dfr, fl, fr
+
+
+@njit(**JIT)
+def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess):
+    """Solve the Riemann problem between (V_l, u_l, P_l) and (V_r, u_r, P_r).
+
+    ``p_v`` is the node's fracture/cavitation threshold (2.11); ``p_guess`` a starting
+    pressure (nan: the acoustic estimate), e.g. the node's P* of the previous step.
+    """
+    has_left = row_l >= 0
+    has_right = row_r >= 0
+    if has_left and not state_is_valid(params, row_l, V_l, u_l, P_l):
+        return _failure(INVALID_STATE, 0)
+    if has_right and not state_is_valid(params, row_r, V_r, u_r, P_r):
+        return _failure(INVALID_STATE, 0)
+    if not has_left and not has_right:
+        return (OK, 1, 0.0, 0.0, 0.0, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0, 0, 0, 0)
+    if has_left:
+        side_l = side_state(params, row_l, V_l, P_l)
+    else:
+        side_l = side_state(params, row_r, V_r, P_r)
+    if has_right:
+        side_r = side_state(params, row_r, V_r, P_r)
+    else:
+        side_r = side_state(params, row_l, V_l, P_l)
+    if not has_left or not has_right:
+        return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, 0)
+
+    du = u_r - u_l
+    # P_3 is needed only if the root lies above a solid side's P_2.
+    for _ in range(2):
+        if side_l[S_PHASE] == 1.0 and math.isnan(side_l[12]) and side_l[S_P2] > p_v:
+            if needs_point3(side_r, side_l[S_P2]):
+                side_r = with_point3(side_r)
+            if _residual(side_l, side_r, du, side_l[S_P2])[0] < 0.0:
+                side_l = with_point3(side_l)
+        if side_r[S_PHASE] == 1.0 and math.isnan(side_r[12]) and side_r[S_P2] > p_v:
+            if needs_point3(side_l, side_r[S_P2]):
+                side_l = with_point3(side_l)
+            if _residual(side_l, side_r, du, side_r[S_P2])[0] < 0.0:
+                side_r = with_point3(side_r)
+    if needs_point3(side_l, p_v):
+        side_l = with_point3(side_l)
+    if needs_point3(side_r, p_v):
+        side_r = with_point3(side_r)
+
+    lo = p_v
+    f_lo, df_lo, fl, fr = _residual(side_l, side_r, du, lo)
+    if not math.isfinite(f_lo):
+        return _failure(INVALID_STATE, 0)
+    if f_lo >= 0.0:
+        return _vacuum_result(side_l, u_l, side_r, u_r, True, True, 0)
+
+    c_l = side_l[S_C]
+    c_r = side_r[S_C]
+    scale = max(abs(P_l), abs(P_r), abs(p_v), 1.0)
+    if math.isfinite(p_guess) and p_guess > lo:
+        P = p_guess
+    else:
+        P = (c_r * P_l + c_l * P_r - c_l * c_r * du) / (c_l + c_r)
+        if not P > lo:
+            P = lo + 0.5 * (min(max(P_l, P_r), lo + scale) - lo)
+    hi = math.inf
+    u_scale = abs(u_l) + abs(u_r) + abs(fl) + abs(fr)
+    iterations = 0
+    converged = False
+    for iterations in range(1, MAX_ITERATIONS + 1):
+        F, dF, fl, fr = _residual(side_l, side_r, du, P)
+        if not math.isfinite(F):
+            hi = P
+            P = 0.5 * (lo + P)
+            continue
+        if F == 0.0:
+            converged = True
+            break
+        if F < 0.0:
+            lo = P
+        else:
+            hi = P
+        P_new = P - F / dF
+        if not (lo < P_new < hi):
+            if hi < math.inf:
+                P_new = 0.5 * (lo + hi)
+            else:
+                P_new = P + 2.0 * (P - lo) + scale
+        tolerance = 1e-14 * abs(P_new) + 1e-15 * scale
+        if abs(P_new - P) <= tolerance or hi - lo <= tolerance:
+            P = P_new
+            converged = True
+            break
+        P = P_new
+    if not converged:
+        return _failure(NOT_CONVERGED, iterations)
+    F, dF, fl, fr = _residual(side_l, side_r, du, P)
+    u_star = 0.5 * ((u_l - fl) + (u_r + fr))
+    v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, P)
+    v_right, c_right, kind_right, w_right, b, c, d = side_waves(side_r, P)
+    if kind_left == 0:
+        w_left = c_l
+    if kind_right == 0:
+        w_right = c_r
+    return (OK, 0, P, u_star, u_star, v_left, v_right, c_left, c_right, w_left, w_right,
+            kind_left, kind_right, iterations)
+
+
+@njit(**JIT)
+def solve_side_given_pressure(params, row, V, u, P, P_star, sign):
+    """One-sided problem with the star pressure prescribed (pressure boundary, free surface).
+
+    ``sign`` = -1 for a left-moving wave (the material is right of the node... i.e. the
+    node is the material's left end), +1 for the material's right end... see below:
+    the material lies on side ``sign`` of the node: sign = +1 means the material is
+    to the right (u* = u + f), sign = -1 to the left (u* = u - f).
+    Returns (status, u_star, V_star, C_star, W_lead).
+    """
+    if not state_is_valid(params, row, V, u, P):
+        return INVALID_STATE, math.nan, math.nan, math.nan, math.nan
+    side = side_state(params, row, V, P)
+    if needs_point3(side, P_star):
+        side = with_point3(side)
+    f, df = wave_curve(side, P_star)
+    v_star, c_star, kind, w, b, c, d = side_waves(side, P_star)
+    if kind == 0:
+        w = side[S_C]
+    return OK, u + sign * f, v_star, c_star, w
+
+
+@njit(**JIT)
+def solve_side_given_velocity(params, row, V, u, P, u_star, sign, p_floor):
+    """One-sided problem with the star velocity prescribed (wall, piston).
+
+    Solves u* = u + sign f(P*) for P* > p_floor. If even P* = p_floor cannot hold the
+    material (it moves away from the piston faster), the material separates: status
+    OK with P* = nan and the free-surface velocity returned in place of u*.
+    Returns (status, P_star, u_material, V_star, C_star, W_lead, iterations).
+    """
+    if not state_is_valid(params, row, V, u, P):
+        return INVALID_STATE, math.nan, math.nan, math.nan, math.nan, math.nan, 0
+    side = side_state(params, row, V, P)
+    target = sign * (u_star - u)
+    side = with_point3(side) if side[S_PHASE] == 1.0 else side
+    lo = p_floor
+    f_lo, df_lo = wave_curve(side, lo)
+    if f_lo >= target:
+        f0, df0 = wave_curve(side, 0.0)
+        v_star, c_star, kind, w, b, c, d = side_waves(side, 0.0)
+        return OK, math.nan, u + sign * f0, v_star, c_star, w, 0
+    hi = math.inf
+    c_s = side[S_C]
+    scale = max(abs(P), abs(p_floor), 1.0)
+    P_star = P + c_s * (target)
+    if not P_star > lo:
+        P_star = lo + 0.5 * (min(P, lo + scale) - lo) if P > lo else lo + scale
+    converged = False
+    iterations = 0
+    for iterations in range(1, MAX_ITERATIONS + 1):
+        f, df = wave_curve(side, P_star)
+        g = f - target
+        if not math.isfinite(g):
+            hi = P_star
+            P_star = 0.5 * (lo + P_star)
+            continue
+        if g == 0.0:
+            converged = True
+            break
+        if g < 0.0:
+            lo = P_star
+        else:
+            hi = P_star
+        P_new = P_star - g / df
+        if not (lo < P_new < hi):
+            P_new = 0.5 * (lo + hi) if hi < math.inf else P_star + 2.0 * (P_star - lo) + scale
+        tolerance = 1e-14 * abs(P_new) + 1e-15 * scale
+        if abs(P_new - P_star) <= tolerance or hi - lo <= tolerance:
+            P_star = P_new
+            converged = True
+            break
+        P_star = P_new
+    if not converged:
+        return NOT_CONVERGED, math.nan, math.nan, math.nan, math.nan, math.nan, iterations
+    v_star, c_star, kind, w, b, c, d = side_waves(side, P_star)
+    if kind == 0:
+        w = c_s
+    return OK, P_star, u_star, v_star, c_star, w, iterations

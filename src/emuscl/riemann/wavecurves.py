@@ -1,0 +1,290 @@
+"""Wave curves u* - u_s = +-f(V_s, P_s, P*) for solid, water and gas (3.10)-(3.13), (3.21).
+
+A side of a Riemann problem is first summarised once by :func:`side_state` into a flat
+tuple (``Side``) holding everything the curve needs: the state, its Lagrangian sound
+speed, and for a solid the yield points 1 and 2 (2.5b,c), the elastic precursor speed
+at 2, and point 3 (3.7) once it is needed (:func:`with_point3`). Then
+:func:`wave_curve` returns ``(f, df/dP)`` for any ``P`` above the side's EOS floor, and
+:func:`side_waves` the star volume, star sound speed and the wave pattern.
+
+Solid cases of (3.10b), with the rarefaction integral split at the tension yield
+point 1 (the elastic part by 10-point Gauss-Legendre on an analytic integrand, the
+plastic part in closed form):
+
+    P <= P_1         elastic + plastic rarefaction      f = -int C dV
+    P_1 < P <= P_s   elastic rarefaction                f = -int C dV
+    P_s < P <= P_2   elastic shock                      f = sqrt((P-P_s)(V_s-V))
+    P_2 < P <= P_3   elastic precursor + plastic shock  f = sqrt((P_2-P_s)(V_s-V_2)) + sqrt((P-P_2)(V_2-V))
+    P > P_3          single elasto-plastic shock        f = sqrt((P-P_s)(V_s-V))
+
+Water is the same curve without shear (its rarefaction integral is (3.12b) exactly).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..eos import (
+    JIT,
+    clipped_tau,
+    curve_constants,
+    curve_delta,
+    curve_dp,
+    curve_lagrangian_c2,
+    yield_deltas,
+)
+from ..materials import GAMMA, GAS, PHASE, SOLID
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
+
+# Wave pattern codes of one side.
+NO_WAVE = 0
+RAREFACTION = 1  # fluid rarefaction
+SHOCK = 2  # fluid shock
+ELASTIC_RAREFACTION = 3
+ELASTIC_PLASTIC_RAREFACTION = 4
+ELASTIC_SHOCK = 5
+ELASTIC_PLASTIC_SHOCKS = 6  # elastic precursor + plastic shock
+ELASTOPLASTIC_SHOCK = 7  # single steady shock above P_3
+
+# Side tuple fields.
+S_PHASE, S_V, S_P, S_C, S_A, S_BETA, S_G, S_D1, S_D2, S_P1, S_P2, S_W2, S_P3, S_GAMMA = range(14)
+
+
+@njit(**JIT)
+def side_state(params, row, V, P):
+    """Summarise one side: (phase, V_s, P_s, C_s, a_s, beta, G, delta_1, delta_2, P_1, P_2,
+    W_e(P_2), P_3, gamma). P_3 is nan until :func:`with_point3` computes it."""
+    phase = int(params[row, PHASE])
+    if phase == GAS:
+        gamma = params[row, GAMMA]
+        c_s = math.sqrt(gamma * P / V) if P > 0.0 else 0.0
+        return (float(phase), V, P, c_s, 0.0, 0.0, 0.0, 0.0, 0.0, P, P, c_s, P, gamma)
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    a_s = m * (v_a / V) ** beta
+    tau = clipped_tau(params, row, V, P)
+    d1, d2 = yield_deltas(params, row, tau)
+    p1 = P + curve_dp(a_s, beta, G, d1, d2, d1)
+    p2 = P + curve_dp(a_s, beta, G, d1, d2, d2)
+    elastic_c2 = (a_s + (4.0 / 3.0) * G) / V
+    if d2 > 1e-12:
+        w2 = math.sqrt((p2 - P) / (-V * math.expm1(-d2)))
+    else:
+        w2 = math.sqrt(elastic_c2)
+    p3 = math.nan if phase == SOLID else p2
+    c_s = math.sqrt(elastic_c2) if d1 < 0.0 or phase != SOLID else math.sqrt(a_s / V)
+    return (float(phase), V, P, c_s, a_s, beta, G, d1, d2, p1, p2, w2, p3, 0.0)
+
+
+@njit(**JIT)
+def with_point3(side):
+    """Return the side with P_3 (3.7) computed: the second intersection of the Rayleigh
+    line through s and 2 with the compression plastic branch.
+
+    In t = ln(V_2/V) the chord slope from 2, S(t) = a_2 expm1(beta t) / (beta V_2
+    (1 - e^-t)), rises monotonically from C_p(V_2)^2 to infinity (the branch is convex),
+    so S(t) = W_e(P_2)^2 has one root; it is found by Newton on ln S with a bracket.
+    This holds for every beta >= 1: the paper's P_3 = inf for beta = 1 is a property of
+    the linearised curve (2.6) only.
+    """
+    if not math.isnan(side[S_P3]):
+        return side
+    v_s = side[S_V]
+    beta = side[S_BETA]
+    d2 = side[S_D2]
+    a2 = side[S_A] * math.exp(beta * d2)
+    v2 = v_s * math.exp(-d2)
+    target = math.log(side[S_W2] ** 2 * v2 / a2)
+    if target <= 0.0:
+        p3 = side[S_P2]
+    else:
+        lo = 0.0
+        hi = math.inf
+        t = target / beta + 1.0
+        for _ in range(200):
+            g = (math.log(math.expm1(beta * t) / (beta * -math.expm1(-t)))) - target
+            if g > 0.0:
+                hi = t
+            else:
+                lo = t
+            bt = beta * t
+            dg = beta * math.exp(bt) / math.expm1(bt) - math.exp(-t) / (-math.expm1(-t))
+            t_new = t - g / dg
+            if not (lo < t_new < hi):
+                t_new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * t
+            if abs(t_new - t) <= 1e-15 * t:
+                t = t_new
+                break
+            t = t_new
+        p3 = side[S_P2] + a2 * math.expm1(beta * t) / beta
+    return (side[0], side[1], side[2], side[3], side[4], side[5], side[6], side[7],
+            side[8], side[9], side[10], side[11], p3, side[13])
+
+
+@njit(**JIT)
+def needs_point3(side, P):
+    return side[S_PHASE] == SOLID and P > side[S_P2] and math.isnan(side[S_P3])
+
+
+@njit(**JIT)
+def _elastic_integral(side, delta_lo):
+    """int_{delta_lo}^{0} C V d(delta) on the elastic branch (Gauss-Legendre)."""
+    if delta_lo >= 0.0:
+        return 0.0
+    v_s = side[S_V]
+    a_s = side[S_A]
+    beta = side[S_BETA]
+    shear = (4.0 / 3.0) * side[S_G]
+    half = -0.5 * delta_lo
+    total = 0.0
+    for k in range(_GL_X.shape[0]):
+        delta = half * (_GL_X[k] - 1.0)
+        total += _GL_W[k] * math.sqrt(v_s * math.exp(-delta) * (a_s * math.exp(beta * delta) + shear))
+    return total * half
+
+
+@njit(**JIT)
+def _plastic_integral(side, delta_star, delta_1):
+    """int_{delta_star}^{delta_1} C V d(delta) on the tension plastic branch, closed form:
+    C V = sqrt(V_s a_s) e^{(beta-1) delta/2}."""
+    k = 0.5 * (side[S_BETA] - 1.0)
+    x = delta_star - delta_1
+    if k == 0.0:
+        growth = x
+    else:
+        growth = math.expm1(k * x) / k
+    return -math.sqrt(side[S_V] * side[S_A]) * math.exp(k * delta_1) * growth
+
+
+@njit(**JIT)
+def _gas_curve(side, P):
+    v_s = side[S_V]
+    p_s = side[S_P]
+    c_s = side[S_C]
+    gamma = side[S_GAMMA]
+    if P <= p_s:
+        if P <= 0.0:
+            return -2.0 * v_s * c_s / (gamma - 1.0), math.inf
+        ratio = P / p_s
+        f = 2.0 * v_s * c_s / (gamma - 1.0) * math.expm1((gamma - 1.0) / (2.0 * gamma) * math.log(ratio))
+        c_star = c_s * ratio ** ((gamma + 1.0) / (2.0 * gamma))
+        return f, 1.0 / c_star
+    w = c_s * math.sqrt(((gamma + 1.0) * P + (gamma - 1.0) * p_s) / (2.0 * gamma * p_s))
+    dp = P - p_s
+    f = dp / w
+    df = 1.0 / w - dp * (gamma + 1.0) * c_s * c_s / (4.0 * gamma * p_s * w * w * w)
+    return f, df
+
+
+@njit(**JIT)
+def wave_curve(side, P):
+    """(f, df/dP) of (3.10b), (3.12b), (3.13b) with (3.21) at pressure P.
+
+    For a solid above P_2 the side must carry P_3 (see :func:`with_point3`).
+    """
+    if side[S_PHASE] == GAS:
+        return _gas_curve(side, P)
+    v_s = side[S_V]
+    p_s = side[S_P]
+    a_s = side[S_A]
+    beta = side[S_BETA]
+    G = side[S_G]
+    d1 = side[S_D1]
+    d2 = side[S_D2]
+    dp = P - p_s
+    delta = curve_delta(a_s, beta, G, d1, d2, dp)
+    if math.isnan(delta):
+        return math.nan, math.nan
+    c2 = curve_lagrangian_c2(a_s, beta, G, d1, d2, v_s, delta)
+    if dp <= 0.0:
+        delta_e = max(delta, d1)
+        integral = _elastic_integral(side, delta_e)
+        if delta < d1:
+            integral += _plastic_integral(side, delta, d1)
+        return -integral, 1.0 / math.sqrt(c2)
+    p2 = side[S_P2]
+    if P <= p2 or P > side[S_P3]:
+        dv = -v_s * math.expm1(-delta)
+        w = math.sqrt(dp / dv)
+        return dp / w, 0.5 * (1.0 / w + w / c2)
+    dv2 = -v_s * math.exp(-d2) * math.expm1(-(delta - d2))
+    dp2 = P - p2
+    wp = math.sqrt(dp2 / dv2)
+    f2 = math.sqrt((p2 - p_s) * (-v_s * math.expm1(-d2)))
+    return f2 + dp2 / wp, 0.5 * (1.0 / wp + wp / c2)
+
+
+@njit(**JIT)
+def side_waves(side, P):
+    """The star state and waves on one side at star pressure P.
+
+    Returns (V_star, C_star, kind, speed_a, speed_b, speed_c, speed_d): Lagrangian
+    speeds as magnitudes. Rarefactions: (head, tail[, head, tail] for the elastic and
+    the plastic fan); shocks: (W[, W_plastic]). ``kind`` is one of the codes above.
+    C_star is the Lagrangian sound speed of the star state on the branch it lies on
+    (for a fan: its tail).
+    """
+    v_s = side[S_V]
+    p_s = side[S_P]
+    c_s = side[S_C]
+    if side[S_PHASE] == GAS:
+        gamma = side[S_GAMMA]
+        if P <= p_s:
+            if P <= 0.0:
+                return math.inf, 0.0, RAREFACTION, c_s, 0.0, 0.0, 0.0
+            ratio = P / p_s
+            v_star = v_s * ratio ** (-1.0 / gamma)
+            c_star = c_s * ratio ** ((gamma + 1.0) / (2.0 * gamma))
+            kind = RAREFACTION if P < p_s else NO_WAVE
+            return v_star, c_star, kind, c_s, c_star, 0.0, 0.0
+        w = c_s * math.sqrt(((gamma + 1.0) * P + (gamma - 1.0) * p_s) / (2.0 * gamma * p_s))
+        v_star = v_s - (P - p_s) / (w * w)
+        c_star = math.sqrt(gamma * P / v_star)
+        return v_star, c_star, SHOCK, w, 0.0, 0.0, 0.0
+    a_s = side[S_A]
+    beta = side[S_BETA]
+    G = side[S_G]
+    d1 = side[S_D1]
+    d2 = side[S_D2]
+    is_solid = side[S_PHASE] == SOLID
+    dp = P - p_s
+    delta = curve_delta(a_s, beta, G, d1, d2, dp)
+    v_star = v_s * math.exp(-delta)
+    c_star = math.sqrt(curve_lagrangian_c2(a_s, beta, G, d1, d2, v_s, delta))
+    if dp == 0.0:
+        return v_star, c_star, NO_WAVE, c_s, c_s, 0.0, 0.0
+    if dp < 0.0:
+        if not is_solid:
+            return v_star, c_star, RAREFACTION, c_s, c_star, 0.0, 0.0
+        if delta >= d1:
+            return v_star, c_star, ELASTIC_RAREFACTION, c_s, c_star, 0.0, 0.0
+        c1_elastic = math.sqrt(curve_lagrangian_c2(a_s, beta, G, d1, d2, v_s, d1))
+        c1_plastic = math.sqrt(a_s * math.exp((beta + 1.0) * d1) / v_s)
+        if d1 >= 0.0:  # state on the tension yield line: the plastic fan only
+            return v_star, c_star, ELASTIC_PLASTIC_RAREFACTION, c1_plastic, c1_plastic, c1_plastic, c_star
+        return v_star, c_star, ELASTIC_PLASTIC_RAREFACTION, c_s, c1_elastic, c1_plastic, c_star
+    p2 = side[S_P2]
+    if not is_solid:
+        w = math.sqrt(dp / (-v_s * math.expm1(-delta)))
+        return v_star, c_star, SHOCK, w, 0.0, 0.0, 0.0
+    if P <= p2:
+        w = math.sqrt(dp / (-v_s * math.expm1(-delta)))
+        return v_star, c_star, ELASTIC_SHOCK, w, 0.0, 0.0, 0.0
+    if P > side[S_P3]:
+        w = math.sqrt(dp / (-v_s * math.expm1(-delta)))
+        return v_star, c_star, ELASTOPLASTIC_SHOCK, w, 0.0, 0.0, 0.0
+    dv2 = -v_s * math.exp(-d2) * math.expm1(-(delta - d2))
+    wp = math.sqrt((P - p2) / dv2)
+    return v_star, c_star, ELASTIC_PLASTIC_SHOCKS, side[S_W2], wp, 0.0, 0.0
+
+
+@njit(**JIT)
+def leading_speed(side, P):
+    """Speed of the fastest wave on the side (shock, or rarefaction head) for (5.10)."""
+    v_star, c_star, kind, a, b, c, d = side_waves(side, P)
+    if kind == NO_WAVE:
+        return side[S_C]
+    return a
