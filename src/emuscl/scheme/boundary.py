@@ -1,0 +1,99 @@
+"""Boundary nodes: vacuum (free surface), rigid wall, transmissive, velocity u(t),
+pressure p(t).
+
+The material lies on side ``sign`` of the boundary node (+1: right, the domain's left
+end; -1: left, the domain's right end). A wall or piston that the material would have
+to pull is left behind: the boundary node opens like an interior vacuum node (its
+``x`` on the outer side follows the wall) and closes again when the material returns.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..eos import JIT, lagrangian_sound_speed
+from ..riemann.exact import (
+    OK,
+    R_C_LEFT,
+    R_C_RIGHT,
+    R_KIND_LEFT,
+    R_KIND_RIGHT,
+    R_STATUS,
+    R_U_LEFT,
+    R_U_RIGHT,
+    R_V_LEFT,
+    R_V_RIGHT,
+    R_W_LEFT,
+    R_W_RIGHT,
+    solve_node,
+    solve_side_given_pressure,
+    solve_side_given_velocity,
+)
+from ..riemann.wavecurves import SHOCK
+from .grid import BC_PRESSURE, BC_TRANSMISSIVE, BC_VACUUM
+
+
+@njit(**JIT)
+def table_value(table, t):
+    """Prescribed value and its time derivative at t (piecewise linear, held outside)."""
+    n = table.shape[0]
+    if n == 1 or t <= table[0, 0]:
+        return table[0, 1], 0.0
+    if t >= table[n - 1, 0]:
+        return table[n - 1, 1], 0.0
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if table[mid, 0] <= t:
+            lo = mid
+        else:
+            hi = mid
+    slope = (table[hi, 1] - table[lo, 1]) / (table[hi, 0] - table[lo, 0])
+    return table[lo, 1] + slope * (t - table[lo, 0]), slope
+
+
+@njit(**JIT)
+def free_surface(params, row, V, u, P, sign):
+    """The material's border next to a vacuum (3.15): (status, u*, V*, C*, W, kind)."""
+    if sign > 0:
+        res = solve_node(params, -1, math.nan, math.nan, math.nan, row, V, u, P, 0.0, math.nan)
+        return (res[R_STATUS], res[R_U_RIGHT], res[R_V_RIGHT], res[R_C_RIGHT], res[R_W_RIGHT],
+                res[R_KIND_RIGHT])
+    res = solve_node(params, row, V, u, P, -1, math.nan, math.nan, math.nan, 0.0, math.nan)
+    return (res[R_STATUS], res[R_U_LEFT], res[R_V_LEFT], res[R_C_LEFT], res[R_W_LEFT],
+            res[R_KIND_LEFT])
+
+
+@njit(**JIT)
+def boundary_node(params, kind, table, t, row, V, u, P, sign, separated, gap, eps, p_floor):
+    """Solve a boundary node.
+
+    Returns (status, separated, u_material, u_outside, P*, dP/dt prescribed,
+    du/dt prescribed, V*, C*, W, wave kind, mode) where mode is 0 for a free border
+    (P* = 0, (4.7)), 1 for a prescribed velocity, 2 for a prescribed pressure,
+    3 for transmissive (no time derivatives).
+    """
+    if kind == BC_VACUUM:
+        status, u_b, v_star, c_star, w, wave = free_surface(params, row, V, u, P, sign)
+        return status, 0, u_b, u_b, 0.0, 0.0, 0.0, v_star, c_star, w, wave, 0
+    if kind == BC_TRANSMISSIVE:
+        c = lagrangian_sound_speed(params, row, V, P)
+        return OK, 0, u, u, P, 0.0, 0.0, V, c, c, 0, 3
+    value, rate = table_value(table, t)
+    if kind == BC_PRESSURE:
+        status, u_b, v_star, c_star, w = solve_side_given_pressure(params, row, V, u, P, value, sign)
+        return status, 0, u_b, u_b, value, rate, 0.0, v_star, c_star, w, SHOCK, 2
+    # wall (value 0) or prescribed velocity
+    if separated and gap > eps:
+        status, u_b, v_star, c_star, w, wave = free_surface(params, row, V, u, P, sign)
+        return status, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, wave, 0
+    status, p_star, u_b, v_star, c_star, w, its = solve_side_given_velocity(
+        params, row, V, u, P, value, sign, p_floor)
+    if status != OK:
+        return status, 0, math.nan, value, math.nan, 0.0, rate, math.nan, math.nan, math.nan, 0, 1
+    if math.isnan(p_star):
+        return OK, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, SHOCK, 0
+    return OK, 0, value, value, p_star, 0.0, rate, v_star, c_star, w, SHOCK, 1

@@ -1,0 +1,65 @@
+"""Fracture and cavitation thresholds per node (2.11) and Tuler-Butcher damage (5.3b)."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..eos import JIT, clipped_tau, curve_constants, curve_delta, yield_deltas
+from ..materials import GAS, P_V, PHASE, SOLID, TB_K, TB_LAMBDA, TB_PF, WATER
+
+
+@njit(**JIT)
+def node_threshold(params, row_l, row_r, cracked):
+    """p_v at a node between cells of rows ``row_l`` and ``row_r`` (2.11).
+
+    Inside a solid phi p_vep with phi = 0 once the node has cracked; between two
+    different solids the weaker (larger) threshold; solid-water and water-water: the
+    water's (the larger); anything touching a gas: 0.
+    """
+    phase_l = int(params[row_l, PHASE])
+    phase_r = int(params[row_r, PHASE])
+    if phase_l == GAS or phase_r == GAS:
+        return 0.0
+    if phase_l == SOLID and phase_r == SOLID:
+        if cracked:
+            return 0.0
+        return max(params[row_l, P_V], params[row_r, P_V])
+    if phase_l == WATER and phase_r == WATER:
+        return max(params[row_l, P_V], params[row_r, P_V])
+    return params[row_r, P_V] if phase_r == WATER else params[row_l, P_V]
+
+
+@njit(**JIT)
+def damage_rate(params, row, pressure):
+    """Integrand of the Tuler-Butcher criterion (2.10): ((p_f - min(p, p_f))/|p_f|)^lambda."""
+    p_f = params[row, TB_PF]
+    excess = p_f - min(pressure, p_f)
+    if excess <= 0.0:
+        return 0.0
+    return (excess / abs(p_f)) ** params[row, TB_LAMBDA]
+
+
+@njit(**JIT)
+def has_fatigue(params, row_l, row_r):
+    """Tuler-Butcher applies at interior nodes of one solid with a finite K."""
+    return (row_l == row_r and int(params[row_l, PHASE]) == SOLID
+            and math.isfinite(params[row_l, TB_K]))
+
+
+@njit(**JIT)
+def threshold_volume(params, row, V, P):
+    """V_v, the cell's specific volume at its threshold p_v along its own curve, for the
+    density lower-bound limiter (5.9); inf for a gas (p_v = 0 is reached at V = inf)."""
+    phase = int(params[row, PHASE])
+    if phase == GAS:
+        return math.inf
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    a_s = m * (v_a / V) ** beta
+    tau = clipped_tau(params, row, V, P)
+    d1, d2 = yield_deltas(params, row, tau)
+    delta = curve_delta(a_s, beta, G, d1, d2, params[row, P_V] - P)
+    if math.isnan(delta):
+        return math.inf
+    return V * math.exp(-delta)

@@ -1,0 +1,485 @@
+"""One E-MUSCL step over the whole grid (Section 5, (5.1)-(5.9)).
+
+The steps (i)-(vi) of the paper's summary:
+
+1. face states of every cell from its averages and slopes (5.2), on the cell's own
+   p-V curve for solid and water ("V* and P* related by (2.5)");
+2. the node Riemann problems (3.14)-(3.19) with the node threshold p_v (2.11); a
+   vacuum opens where (3.2)/(5.3a) holds, an open vacuum narrower than epsilon is
+   treated as closed again (its slabs collide: the Riemann problem decides);
+3. the GRP time derivatives (4.4)-(4.7) (order 2 only);
+4. the time step (5.10)-(5.12), see :mod:`emuscl.scheme.timestep`;
+5. the conservative update (5.1) with the time-averaged node values (5.1d,e), the cell
+   pressures (5.4)-(5.6), the node positions (5.7), Tuler-Butcher damage (5.3b);
+6. the new slopes (5.2c) from the time-averaged node values, limited by van Leer's
+   monotonicity algorithm (5.8) and the density lower bound (5.9).
+
+``order = 1`` keeps every slope and time derivative zero: the first-order Godunov
+scheme of the paper's Fig. 5.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..eos import JIT, cell_pressure, curve_constants, curve_delta, minimum_pressure, water_volume
+from ..eos import clipped_tau, yield_deltas
+from ..materials import GAS, PHASE, SOLID, TB_K, WATER
+from ..riemann.exact import (
+    OK,
+    R_C_LEFT,
+    R_C_RIGHT,
+    R_ITERATIONS,
+    R_KIND_LEFT,
+    R_KIND_RIGHT,
+    R_P,
+    R_STATUS,
+    R_U_LEFT,
+    R_U_RIGHT,
+    R_V_LEFT,
+    R_V_RIGHT,
+    R_VACUUM,
+    R_W_LEFT,
+    R_W_RIGHT,
+    solve_node,
+)
+from ..riemann.grp import (
+    border_pressure_derivative,
+    border_velocity_derivative,
+    border_velocity_given_pressure,
+    node_time_derivatives,
+)
+from .boundary import boundary_node, free_surface
+from .fracture import damage_rate, has_fatigue, node_threshold, threshold_volume
+from .grid import (
+    C_DM, C_E, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW,
+    N_APM, N_APP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PSM,
+    N_PSP, N_PTM, N_PTP, N_PV, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM, N_WP,
+    N_XM, N_XP, NI_CRACKED, NI_ITER, NI_KM, NI_KP, NI_TB, NI_VAC,
+    STEP_DT_COLLAPSED, STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED,
+)
+from .timestep import choose_time_step
+
+# Face rows of the scratch array: left face V, u, P; right face V, u, P.
+F_VL, F_UL, F_PL, F_VR, F_UR, F_PR = range(6)
+# Diagnostic slots: failing node/cell index, what failed (0 node, 1 cell).
+D_INDEX, D_WHAT = range(2)
+
+
+@njit(**JIT)
+def face_volume(params, row, V, P, dV, P_face, half):
+    """V at a cell face: on the cell's own curve for solid/water, linear for gas."""
+    phase = int(params[row, PHASE])
+    if phase == GAS:
+        return V + half * dV
+    if phase == WATER:
+        return water_volume(params, row, P_face)
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    a_s = m * (v_a / V) ** beta
+    tau = clipped_tau(params, row, V, P)
+    d1, d2 = yield_deltas(params, row, tau)
+    delta = curve_delta(a_s, beta, G, d1, d2, P_face - P)
+    return V * math.exp(-delta)
+
+
+@njit(**JIT)
+def _face_ok(params, row, V, P):
+    if not (V > 0.0 and math.isfinite(V) and math.isfinite(P)):
+        return False
+    if int(params[row, PHASE]) == GAS:
+        return P > 0.0
+    return P > minimum_pressure(params, row)
+
+
+@njit(**JIT)
+def reconstruct_faces(params, cell_f, cell_i, faces):
+    """Face states (5.2a,b) of every cell; a cell whose faces would leave its EOS falls
+    back to zero slopes."""
+    n = cell_f.shape[1]
+    for j in range(n):
+        row = cell_i[CI_ROW, j]
+        V = cell_f[C_V, j]
+        u = cell_f[C_U, j]
+        P = cell_f[C_P, j]
+        dV = cell_f[C_SV, j]
+        du = cell_f[C_SU, j]
+        dP = cell_f[C_SP, j]
+        pl = P - 0.5 * dP
+        pr = P + 0.5 * dP
+        vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
+        vr = face_volume(params, row, V, P, dV, pr, 0.5) if dP != 0.0 or dV != 0.0 else V
+        if not (_face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)):
+            cell_f[C_SV, j] = 0.0
+            cell_f[C_SU, j] = 0.0
+            cell_f[C_SP, j] = 0.0
+            vl = V
+            vr = V
+            pl = P
+            pr = P
+            du = 0.0
+        faces[F_VL, j] = vl
+        faces[F_UL, j] = u - 0.5 * du
+        faces[F_PL, j] = pl
+        faces[F_VR, j] = vr
+        faces[F_UR, j] = u + 0.5 * du
+        faces[F_PR, j] = pr
+
+
+@njit(**JIT)
+def _store_node(node_f, node_i, i, res):
+    node_f[N_USM, i] = res[R_U_LEFT]
+    node_f[N_USP, i] = res[R_U_RIGHT]
+    node_f[N_PSM, i] = res[R_P]
+    node_f[N_PSP, i] = res[R_P]
+    node_f[N_VM, i] = res[R_V_LEFT]
+    node_f[N_VP, i] = res[R_V_RIGHT]
+    node_f[N_CM, i] = res[R_C_LEFT]
+    node_f[N_CP, i] = res[R_C_RIGHT]
+    node_f[N_WM, i] = res[R_W_LEFT]
+    node_f[N_WP, i] = res[R_W_RIGHT]
+    node_i[NI_KM, i] = res[R_KIND_LEFT]
+    node_i[NI_KP, i] = res[R_KIND_RIGHT]
+    node_i[NI_ITER, i] = res[R_ITERATIONS]
+
+
+@njit(**JIT)
+def _record_event(events, n_events, node, kind, cause):
+    if n_events < events.shape[0]:
+        events[n_events, 0] = node
+        events[n_events, 1] = kind
+        events[n_events, 2] = cause
+    return n_events + 1
+
+
+@njit(**JIT)
+def solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, diag):
+    """Riemann problems at nodes 1..n-1 with vacuum opening and closing.
+
+    Returns (status, number of events)."""
+    n_nodes = node_f.shape[1]
+    n_events = 0
+    for i in range(1, n_nodes - 1):
+        jl = i - 1
+        jr = i
+        row_l = cell_i[CI_ROW, jl]
+        row_r = cell_i[CI_ROW, jr]
+        vl = faces[F_VR, jl]
+        ul = faces[F_UR, jl]
+        pl = faces[F_PR, jl]
+        vr = faces[F_VL, jr]
+        ur = faces[F_UL, jr]
+        pr = faces[F_PL, jr]
+        p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
+        node_f[N_PV, i] = p_v
+        gap = node_f[N_XP, i] - node_f[N_XM, i]
+        if node_i[NI_VAC, i] != 0 and gap > eps:
+            status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, -1)
+            status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, 1)
+            if status_l != OK or status_r != OK:
+                diag[D_INDEX] = i
+                diag[D_WHAT] = 0
+                return STEP_RIEMANN_FAILED, n_events
+            node_f[N_USM, i] = u_l
+            node_f[N_USP, i] = u_r
+            node_f[N_PSM, i] = 0.0
+            node_f[N_PSP, i] = 0.0
+            node_f[N_VM, i] = v_l
+            node_f[N_VP, i] = v_r
+            node_f[N_CM, i] = c_l
+            node_f[N_CP, i] = c_r
+            node_f[N_WM, i] = w_l
+            node_f[N_WP, i] = w_r
+            node_i[NI_KM, i] = k_l
+            node_i[NI_KP, i] = k_r
+            node_i[NI_ITER, i] = 0
+            continue
+        res = solve_node(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v, node_f[N_PGUESS, i])
+        if res[R_STATUS] != OK:
+            diag[D_INDEX] = i
+            diag[D_WHAT] = 0
+            return STEP_RIEMANN_FAILED, n_events
+        _store_node(node_f, node_i, i, res)
+        if res[R_VACUUM] != 0:
+            if node_i[NI_VAC, i] == 0:
+                node_i[NI_VAC, i] = 1
+                cause = 1 if node_i[NI_TB, i] == 1 else 0
+                if node_i[NI_TB, i] == 1:
+                    node_i[NI_TB, i] = 2
+                if int(params[row_l, PHASE]) == SOLID and int(params[row_r, PHASE]) == SOLID:
+                    node_i[NI_CRACKED, i] = 1
+                n_events = _record_event(events, n_events, i, 1, cause)
+        else:
+            node_f[N_PGUESS, i] = res[R_P]
+            if node_i[NI_VAC, i] != 0:
+                node_i[NI_VAC, i] = 0
+                mid = 0.5 * (node_f[N_XM, i] + node_f[N_XP, i])
+                node_f[N_XM, i] = mid
+                node_f[N_XP, i] = mid
+                n_events = _record_event(events, n_events, i, 0, 0)
+    return STEP_OK, n_events
+
+
+@njit(**JIT)
+def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t, eps,
+                   right_end, order, events, n_events):
+    """Solve node 0 (``right_end`` False) or node n; set its star values and derivatives.
+
+    Returns (status, number of events)."""
+    n = cell_f.shape[1]
+    if right_end:
+        i = n
+        j = n - 1
+        sign = -1
+        V = faces[F_VR, j]
+        u = faces[F_UR, j]
+        P = faces[F_PR, j]
+    else:
+        i = 0
+        j = 0
+        sign = 1
+        V = faces[F_VL, j]
+        u = faces[F_UL, j]
+        P = faces[F_PL, j]
+    row = cell_i[CI_ROW, j]
+    gap = node_f[N_XP, i] - node_f[N_XM, i]
+    p_floor = node_threshold(params, row, row, False)
+    if int(params[row, PHASE]) == SOLID:
+        p_floor = 0.0
+    (status, separated, u_mat, u_out, p_star, p_rate, u_rate, v_star, c_star, w, wave,
+     mode) = boundary_node(params, kind, table, t, row, V, u, P, sign,
+                           node_i[NI_VAC, i] != 0, gap, eps, p_floor)
+    if status != OK:
+        return STEP_RIEMANN_FAILED, n_events
+    was = node_i[NI_VAC, i]
+    node_i[NI_VAC, i] = separated
+    if separated != was:
+        if separated == 0:
+            if right_end:
+                node_f[N_XM, i] = node_f[N_XP, i]
+            else:
+                node_f[N_XP, i] = node_f[N_XM, i]
+        n_events = _record_event(events, n_events, i, separated, 0)
+    du_dr = cell_f[C_SU, j] / cell_f[C_DM, j]
+    dp_dr = cell_f[C_SP, j] / cell_f[C_DM, j]
+    ut_mat = 0.0
+    pt_mat = 0.0
+    ut_out = u_rate if order == 2 else 0.0
+    if order == 2:
+        if mode == 0:
+            ut_mat = border_velocity_derivative(wave, w, c_star, du_dr, dp_dr, sign)
+        elif mode == 1:
+            ut_mat = u_rate
+            pt_mat = border_pressure_derivative(wave, w, c_star, du_dr, dp_dr, sign, u_rate)
+        elif mode == 2:
+            pt_mat = p_rate
+            ut_mat = border_velocity_given_pressure(wave, w, c_star, du_dr, dp_dr, sign, p_rate)
+            ut_out = ut_mat
+        if separated == 0 and mode != 0:
+            ut_out = ut_mat
+    if separated == 0 and mode == 0:
+        ut_out = ut_mat
+    if right_end:
+        node_f[N_USM, i] = u_mat
+        node_f[N_USP, i] = u_out
+        node_f[N_PSM, i] = p_star
+        node_f[N_PSP, i] = p_star
+        node_f[N_UTM, i] = ut_mat
+        node_f[N_UTP, i] = ut_out
+        node_f[N_PTM, i] = pt_mat
+        node_f[N_PTP, i] = pt_mat
+        node_f[N_VM, i] = v_star
+        node_f[N_CM, i] = c_star
+        node_f[N_WM, i] = w
+        node_f[N_VP, i] = v_star
+        node_f[N_CP, i] = c_star
+        node_f[N_WP, i] = 0.0
+    else:
+        node_f[N_USP, i] = u_mat
+        node_f[N_USM, i] = u_out
+        node_f[N_PSM, i] = p_star
+        node_f[N_PSP, i] = p_star
+        node_f[N_UTP, i] = ut_mat
+        node_f[N_UTM, i] = ut_out
+        node_f[N_PTM, i] = pt_mat
+        node_f[N_PTP, i] = pt_mat
+        node_f[N_VP, i] = v_star
+        node_f[N_CP, i] = c_star
+        node_f[N_WP, i] = w
+        node_f[N_VM, i] = v_star
+        node_f[N_CM, i] = c_star
+        node_f[N_WM, i] = 0.0
+    return STEP_OK, n_events
+
+
+@njit(**JIT)
+def interior_derivatives(cell_f, node_f, node_i, order):
+    """GRP time derivatives (4.4)-(4.7) at nodes 1..n-1 (zero for order 1)."""
+    n_nodes = node_f.shape[1]
+    for i in range(1, n_nodes - 1):
+        if order != 2:
+            node_f[N_UTM, i] = 0.0
+            node_f[N_UTP, i] = 0.0
+            node_f[N_PTM, i] = 0.0
+            node_f[N_PTP, i] = 0.0
+            continue
+        jl = i - 1
+        jr = i
+        du_dr_l = cell_f[C_SU, jl] / cell_f[C_DM, jl]
+        dp_dr_l = cell_f[C_SP, jl] / cell_f[C_DM, jl]
+        du_dr_r = cell_f[C_SU, jr] / cell_f[C_DM, jr]
+        dp_dr_r = cell_f[C_SP, jr] / cell_f[C_DM, jr]
+        if node_i[NI_VAC, i] != 0:
+            node_f[N_UTM, i] = border_velocity_derivative(
+                node_i[NI_KM, i], node_f[N_WM, i], node_f[N_CM, i], du_dr_l, dp_dr_l, -1)
+            node_f[N_UTP, i] = border_velocity_derivative(
+                node_i[NI_KP, i], node_f[N_WP, i], node_f[N_CP, i], du_dr_r, dp_dr_r, 1)
+            node_f[N_PTM, i] = 0.0
+            node_f[N_PTP, i] = 0.0
+        else:
+            du_dt, dp_dt = node_time_derivatives(
+                node_i[NI_KM, i], node_f[N_WM, i], node_f[N_CM, i], du_dr_l, dp_dr_l,
+                node_i[NI_KP, i], node_f[N_WP, i], node_f[N_CP, i], du_dr_r, dp_dr_r)
+            node_f[N_UTM, i] = du_dt
+            node_f[N_UTP, i] = du_dt
+            node_f[N_PTM, i] = dp_dt
+            node_f[N_PTP, i] = dp_dt
+
+
+@njit(**JIT)
+def time_average_nodes(node_f, dt):
+    """<u>, <P> (5.1d,e) and <V> (V_t = -P_t/C*^2 along the node) on both sides."""
+    for i in range(node_f.shape[1]):
+        node_f[N_AUM, i] = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
+        node_f[N_AUP, i] = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
+        node_f[N_APM, i] = node_f[N_PSM, i] + 0.5 * dt * node_f[N_PTM, i]
+        node_f[N_APP, i] = node_f[N_PSP, i] + 0.5 * dt * node_f[N_PTP, i]
+        cm = node_f[N_CM, i]
+        cp = node_f[N_CP, i]
+        node_f[N_AVM, i] = node_f[N_VM, i] - (0.5 * dt * node_f[N_PTM, i] / (cm * cm) if cm > 0.0 else 0.0)
+        node_f[N_AVP, i] = node_f[N_VP, i] - (0.5 * dt * node_f[N_PTP, i] / (cp * cp) if cp > 0.0 else 0.0)
+
+
+@njit(**JIT)
+def accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
+    """Tuler-Butcher sum (5.3b) at the interior nodes of each solid from the mean cell
+    pressure of the step's start; a node reaching K cracks (phi = 0 in (2.11))."""
+    for i in range(1, node_f.shape[1] - 1):
+        row_l = cell_i[CI_ROW, i - 1]
+        row_r = cell_i[CI_ROW, i]
+        if node_i[NI_CRACKED, i] != 0 or not has_fatigue(params, row_l, row_r):
+            continue
+        mean_p = 0.5 * (cell_f[C_P, i - 1] + cell_f[C_P, i])
+        node_f[N_DAMAGE, i] += damage_rate(params, row_l, mean_p) * dt
+        if node_f[N_DAMAGE, i] >= params[row_l, TB_K]:
+            node_i[NI_CRACKED, i] = 1
+            node_i[NI_TB, i] = 1
+
+
+@njit(**JIT)
+def update_cells(params, cell_f, cell_i, node_f, dt, diag):
+    """Conservative update (5.1), cell pressures (5.4)-(5.6), node positions (5.7)."""
+    n = cell_f.shape[1]
+    for j in range(n):
+        row = cell_i[CI_ROW, j]
+        lam = dt / cell_f[C_DM, j]
+        u_left = node_f[N_AUP, j]
+        u_right = node_f[N_AUM, j + 1]
+        p_left = node_f[N_APP, j]
+        p_right = node_f[N_APM, j + 1]
+        V_old = cell_f[C_V, j]
+        V_new = V_old + lam * (u_right - u_left)
+        u_new = cell_f[C_U, j] - lam * (p_right - p_left)
+        E_new = cell_f[C_E, j] - lam * (u_right * p_right - u_left * p_left)
+        P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new, E_new)
+        if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
+            diag[D_INDEX] = j
+            diag[D_WHAT] = 1
+            return STEP_NONFINITE
+        cell_f[C_V, j] = V_new
+        cell_f[C_U, j] = u_new
+        cell_f[C_E, j] = E_new
+        cell_f[C_P, j] = P_new
+        cell_f[C_TAU, j] = tau_new
+    for i in range(node_f.shape[1]):
+        node_f[N_XM, i] += node_f[N_AUM, i] * dt
+        node_f[N_XP, i] += node_f[N_AUP, i] * dt
+    return STEP_OK
+
+
+@njit(**JIT)
+def _van_leer(raw, back, forward):
+    """Van Leer's monotonicity algorithm (5.8)."""
+    if not (raw > 0.0 and back > 0.0 and forward > 0.0) and not (
+            raw < 0.0 and back < 0.0 and forward < 0.0):
+        return 0.0
+    magnitude = min(2.0 * abs(back), 2.0 * abs(forward))
+    if math.isfinite(raw):
+        magnitude = min(magnitude, abs(raw))
+    return magnitude if raw > 0.0 else -magnitude
+
+
+@njit(**JIT)
+def new_slopes(params, cell_f, cell_i, node_i, node_f, dt):
+    """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9).
+
+    A cell next to a domain end or an open vacuum has no neighbour there; its slopes
+    are zero (first order at free borders)."""
+    n = cell_f.shape[1]
+    for j in range(n):
+        if j == 0 or j == n - 1 or node_i[NI_VAC, j] != 0 or node_i[NI_VAC, j + 1] != 0:
+            cell_f[C_SV, j] = 0.0
+            cell_f[C_SU, j] = 0.0
+            cell_f[C_SP, j] = 0.0
+            continue
+        row = cell_i[CI_ROW, j]
+        raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
+        raw_p = node_f[N_APM, j + 1] - node_f[N_APP, j]
+        du = _van_leer(raw_u, cell_f[C_U, j] - cell_f[C_U, j - 1], cell_f[C_U, j + 1] - cell_f[C_U, j])
+        dp = _van_leer(raw_p, cell_f[C_P, j] - cell_f[C_P, j - 1], cell_f[C_P, j + 1] - cell_f[C_P, j])
+        dv = 0.0
+        if int(params[row, PHASE]) == GAS:
+            raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
+            dv = _van_leer(raw_v, cell_f[C_V, j] - cell_f[C_V, j - 1], cell_f[C_V, j + 1] - cell_f[C_V, j])
+        V = cell_f[C_V, j]
+        v_v = threshold_volume(params, row, V, cell_f[C_P, j])
+        bound = V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt
+        du = min(du, bound)
+        cell_f[C_SV, j] = dv
+        cell_f[C_SU, j] = du
+        cell_f[C_SP, j] = dp
+
+
+@njit(**JIT)
+def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, faces,
+            t, dt_max, cfl, order, eps, events, diag):
+    """One step from t. Returns (status, dt, number of events)."""
+    reconstruct_faces(params, cell_f, cell_i, faces)
+    status, n_events = solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, diag)
+    if status != STEP_OK:
+        return status, 0.0, n_events
+    status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[0],
+                                      bc_left, t, eps, False, order, events, n_events)
+    if status != STEP_OK:
+        diag[D_INDEX] = 0
+        diag[D_WHAT] = 0
+        return status, 0.0, n_events
+    status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[1],
+                                      bc_right, t, eps, True, order, events, n_events)
+    if status != STEP_OK:
+        diag[D_INDEX] = node_f.shape[1] - 1
+        diag[D_WHAT] = 0
+        return status, 0.0, n_events
+    interior_derivatives(cell_f, node_f, node_i, order)
+    dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_max, eps)
+    if not dt > 0.0:
+        return STEP_DT_COLLAPSED, dt, n_events
+    time_average_nodes(node_f, dt)
+    accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
+    status = update_cells(params, cell_f, cell_i, node_f, dt, diag)
+    if status != STEP_OK:
+        return status, dt, n_events
+    if order == 2:
+        new_slopes(params, cell_f, cell_i, node_i, node_f, dt)
+    return STEP_OK, dt, n_events
