@@ -44,7 +44,7 @@ from .materials import (
     YIELD_Y,
 )
 
-JIT = dict(cache=True, nogil=True)
+JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 
 @njit(**JIT)

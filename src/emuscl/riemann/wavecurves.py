@@ -208,11 +208,11 @@ def wave_curve(side, P):
     p2 = side[S_P2]
     if P <= p2 or P > side[S_P3]:
         dv = -v_s * math.expm1(-delta)
-        w = math.sqrt(dp / dv)
+        w = math.sqrt(dp / dv) if dv > 0.0 else math.sqrt(c2)
         return dp / w, 0.5 * (1.0 / w + w / c2)
     dv2 = -v_s * math.exp(-d2) * math.expm1(-(delta - d2))
     dp2 = P - p2
-    wp = math.sqrt(dp2 / dv2)
+    wp = math.sqrt(dp2 / dv2) if dv2 > 0.0 else math.sqrt(c2)
     f2 = math.sqrt((p2 - p_s) * (-v_s * math.expm1(-d2)))
     return f2 + dp2 / wp, 0.5 * (1.0 / wp + wp / c2)
 
