@@ -27,7 +27,9 @@ from . import profiles
 from .deck import Problem, load_deck
 from .errors import InputError, NumericalFailure
 from .eos import water_volume
-from .scheme.diagnostics import N_DIAG, cell_output, probe_values, step_diagnostics
+from .scheme.diagnostics import (
+    N_DIAG, cell_output, first_tangled_node, probe_values, step_diagnostics,
+)
 from .scheme.grid import (
     BC_NAMES, C_DM, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW, N_DAMAGE, N_PSM,
     N_USM, N_USP, N_XM, N_XP, NI_CRACKED, NI_VAC, STEP_DT_COLLAPSED, STEP_NONFINITE,
@@ -192,8 +194,11 @@ def _material_table(problem: Problem) -> str:
 class Simulation:
     """A run of one problem (see the module docstring)."""
 
-    def __init__(self, problem: Problem):
+    def __init__(self, problem: Problem, check_geometry: bool | None = None):
         self.problem = problem
+        if check_geometry is None:
+            check_geometry = os.environ.get("EMUSCL_DEBUG", "") not in ("", "0")
+        self.check_geometry = check_geometry
         self.setup = Setup(problem)
         self.grid: Grid = self.setup.grid
         self.t = 0.0
@@ -212,9 +217,10 @@ class Simulation:
         x, rho, u, p, e, tau = (np.empty(n) for _ in range(6))
         cell_output(g.params, g.cell_f, g.cell_i, g.node_f, x, rho, u, p, e, tau)
         damage = g.node_f[N_DAMAGE].copy()
-        k_values = g.params[g.cell_i[CI_ROW], mats.TB_K]
+        rows = g.cell_i[CI_ROW]
+        k_values = np.where(g.params[rows, mats.PHASE] == mats.SOLID, g.params[rows, mats.TB_K], np.inf)
         node_k = np.concatenate([[np.inf], k_values[:-1], [np.inf]])
-        finite = np.isfinite(node_k)
+        finite = np.isfinite(node_k) & (node_k > 0.0)
         damage = np.divide(damage, node_k, out=np.zeros_like(damage), where=finite)
         cells = dict(x=x, rho=rho, u=u, p=p, e=e, tau=tau)
         nodes = dict(x_minus=g.node_f[N_XM].copy(), x_plus=g.node_f[N_XP].copy(),
@@ -299,6 +305,14 @@ class Simulation:
                     filled = 0
                     self._flush_events(writer)
                     raise self._failure(status, t, diag, faces, writer)
+                if self.check_geometry:
+                    bad = first_tangled_node(g.node_f, 0.5 * problem.vacuum_epsilon)
+                    if bad >= 0:
+                        self.t = t
+                        raise NumericalFailure(
+                            f"tangled zones after the step from t = {t:.6e} s (step {self.steps}) "
+                            f"at node {bad}: x_minus = {g.node_f[N_XM, bad]!r}, x_plus = "
+                            f"{g.node_f[N_XP, bad]!r}", dict(t=t, node=int(bad)))
                 t_new = t + dt
                 if dt >= dt_max * (1.0 - 1e-12):
                     t_new = target

@@ -69,3 +69,16 @@ def cell_output(params, cell_f, cell_i, node_f, x, rho, u, p, e, tau):
         tau[j] = cell_f[C_TAU, j]
         e[j] = specific_internal_energy(params, row, cell_f[C_V, j], cell_f[C_P, j],
                                         cell_f[C_TAU, j], cell_f[C_U, j], cell_f[C_E, j])
+
+
+@njit(**JIT)
+def first_tangled_node(node_f, tolerance):
+    """-1 if x_minus <= x_plus at every node and x_plus(i) <= x_minus(i+1) for every
+    slab; else the first offending node (debug check of (5.11), (5.12))."""
+    n_nodes = node_f.shape[1]
+    for i in range(n_nodes):
+        if node_f[N_XP, i] - node_f[N_XM, i] < -tolerance:
+            return i
+        if i + 1 < n_nodes and not node_f[N_XM, i + 1] - node_f[N_XP, i] > 0.0:
+            return i
+    return -1
