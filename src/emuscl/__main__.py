@@ -1,0 +1,8 @@
+"""``python -m emuscl``: the same as the ``emuscl`` command."""
+
+import sys
+
+from .cli import main
+
+if __name__ == "__main__":
+    sys.exit(main())
