@@ -27,21 +27,21 @@ from . import profiles
 from .deck import Problem, load_deck
 from .errors import InputError, NumericalFailure
 from .eos import water_volume
-from .scheme.diagnostics import (
-    N_DIAG, cell_output, first_tangled_node, probe_values, step_diagnostics,
-)
+from .scheme.diagnostics import N_DIAG, cell_output
 from .scheme.grid import (
     BC_NAMES, C_DM, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW, N_DAMAGE, N_PSM,
     N_USM, N_USP, N_XM, N_XP, NI_CRACKED, NI_VAC, STEP_DT_COLLAPSED, STEP_NONFINITE,
-    STEP_OK, STEP_RIEMANN_FAILED, Grid, build_grid,
+    STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid,
 )
-from .scheme.step import D_INDEX, D_WHAT, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR, advance
+from .scheme.run import E_CAUSE, E_KIND, E_NODE, E_T, advance_many
+from .scheme.step import D_INDEX, D_WHAT, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR
 
 STEP_BUFFER = 1024
 STATUS_TEXT = {
     STEP_RIEMANN_FAILED: "the local Riemann problem could not be solved",
     STEP_NONFINITE: "a cell state became non-finite or left its EOS",
     STEP_DT_COLLAPSED: "the time step collapsed (zones would tangle)",
+    STEP_TANGLED: "zones tangled (x_minus > x_plus or a slab of non-positive width)",
 }
 
 
@@ -204,6 +204,7 @@ class Simulation:
         self.t = 0.0
         self.steps = 0
         self.events: list[tuple[float, int, int, int]] = []
+        self.monitor = np.array([np.inf])  # lowest P* ever at a closed cracked node
 
     @classmethod
     def from_deck(cls, path, overrides: dict | None = None) -> "Simulation":
@@ -278,12 +279,10 @@ class Simulation:
         g = self.grid
         n = g.n_cells
         faces = np.zeros((6, n))
-        events = np.zeros((2 * (n + 1), 3))
+        events = np.zeros((max(8 * (n + 1), 4096), 4))
         diag = np.zeros(2, dtype=np.int64)
         n_probe = len(problem.probes)
-        width = 2 + N_DIAG + 3 * n_probe
-        buffer = np.zeros((STEP_BUFFER, width))
-        filled = 0
+        buffer = np.zeros((STEP_BUFFER, 2 + N_DIAG + 3 * n_probe))
         cells, nodes = self.frame_arrays()
         writer.write_frame(0.0, cells, nodes)
         frames = self._frame_times()
@@ -294,58 +293,32 @@ class Simulation:
         try:
             while next_frame < len(frames):
                 target = frames[next_frame]
-                dt_max = target - t
-                status, dt, n_events = advance(
+                limit = STEP_BUFFER if max_steps is None else min(STEP_BUFFER, max_steps - self.steps)
+                status, t_new, taken, n_events = advance_many(
                     g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, g.bc_kind, g.bc_left,
-                    g.bc_right, faces, t, dt_max, problem.cfl, problem.order,
-                    problem.vacuum_epsilon, events, diag)
+                    g.bc_right, faces, t, target, problem.cfl, problem.order,
+                    problem.vacuum_epsilon, events, 0, diag, buffer[:limit],
+                    self.setup.probe_nodes, self.setup.probe_sides, self.check_geometry,
+                    self.monitor)
+                self.steps += taken
+                self._flush_steps(writer, buffer, taken)
+                for k in range(n_events):
+                    self.events.append((events[k, E_T], int(events[k, E_NODE]),
+                                        int(events[k, E_KIND]), int(events[k, E_CAUSE])))
+                self._flush_events(writer)
+                if bar is not None:
+                    bar.update(t_new - t)
+                    rate = self.steps / max(time.perf_counter() - wall, 1e-9)
+                    bar.set_postfix(steps=self.steps, steps_per_s=f"{rate:.0f}")
+                t = t_new
                 if status != STEP_OK:
                     self.t = t
-                    self._flush_steps(writer, buffer, filled)
-                    filled = 0
-                    self._flush_events(writer)
                     raise self._failure(status, t, diag, faces, writer)
-                if self.check_geometry:
-                    bad = first_tangled_node(g.node_f, 0.5 * problem.vacuum_epsilon)
-                    if bad >= 0:
-                        self.t = t
-                        raise NumericalFailure(
-                            f"tangled zones after the step from t = {t:.6e} s (step {self.steps}) "
-                            f"at node {bad}: x_minus = {g.node_f[N_XM, bad]!r}, x_plus = "
-                            f"{g.node_f[N_XP, bad]!r}", dict(t=t, node=int(bad)))
-                t_new = t + dt
-                if dt >= dt_max * (1.0 - 1e-12):
-                    t_new = target
-                for k in range(min(n_events, events.shape[0])):
-                    self.events.append((t_new, int(events[k, 0]), int(events[k, 1]), int(events[k, 2])))
-                row = buffer[filled]
-                row[0] = t_new
-                row[1] = dt
-                step_diagnostics(g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, row[2:])
-                if n_probe:
-                    probe_values(g.node_f, self.setup.probe_nodes, self.setup.probe_sides, row, 2 + N_DIAG)
-                filled += 1
-                if filled == STEP_BUFFER:
-                    self._flush_steps(writer, buffer, filled)
-                    filled = 0
-                t = t_new
-                self.steps += 1
-                if bar is not None:
-                    bar.update(dt)
-                    if self.steps % 200 == 0:
-                        rate = self.steps / max(time.perf_counter() - wall, 1e-9)
-                        bar.set_postfix(steps=self.steps, steps_per_s=f"{rate:.0f}")
                 if t == target:
-                    self._flush_steps(writer, buffer, filled)
-                    filled = 0
-                    self._flush_events(writer)
                     cells, nodes = self.frame_arrays()
                     writer.write_frame(t, cells, nodes)
                     next_frame += 1
                 if max_steps is not None and self.steps >= max_steps:
-                    self._flush_steps(writer, buffer, filled)
-                    filled = 0
-                    self._flush_events(writer)
                     if t != target:
                         cells, nodes = self.frame_arrays()
                         writer.write_frame(t, cells, nodes)

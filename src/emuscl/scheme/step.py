@@ -150,7 +150,8 @@ def _record_event(events, n_events, node, kind, cause):
         events[n_events, 0] = node
         events[n_events, 1] = kind
         events[n_events, 2] = cause
-    return n_events + 1
+        return n_events + 1
+    return n_events
 
 
 @njit(**JIT)

@@ -1,0 +1,69 @@
+"""Many E-MUSCL steps in one kernel call, with the per-step diagnostics.
+
+Calling :func:`emuscl.scheme.step.advance` from Python costs tens of microseconds a
+step in argument handling alone; :func:`advance_many` loops in compiled code until a
+target time, a full step buffer, a nearly full event buffer, or a failure.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from ..eos import JIT
+from .diagnostics import N_DIAG, first_tangled_node, probe_values, step_diagnostics
+from .grid import N_PSM, N_PSP, NI_CRACKED, NI_VAC, STEP_OK, STEP_TANGLED
+from .step import D_INDEX, D_WHAT, advance
+
+# Columns of a step row: t after the step, dt, the diagnostics, then 3 per probe.
+S_T, S_DT = 0, 1
+S_DIAG = 2
+# Columns of an event row.
+E_NODE, E_KIND, E_CAUSE, E_T = range(4)
+# Monitor slots: the lowest pressure ever carried by a closed cracked node.
+M_CRACKED_MIN_P = 0
+
+
+@njit(**JIT)
+def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, faces,
+                 t, t_target, cfl, order, eps, events, n_events, diag, steps_out,
+                 probe_nodes, probe_sides, check_geometry, monitor):
+    """Step from t towards t_target. Returns (status, t, steps taken, events stored).
+
+    Stops early when ``steps_out`` is full or fewer than one step's worth of event rows
+    remain in ``events``. The returned t is exactly t_target when it was reached.
+    """
+    n_nodes = node_f.shape[1]
+    taken = 0
+    status = STEP_OK
+    while taken < steps_out.shape[0] and t < t_target:
+        if events.shape[0] - n_events < 2 * n_nodes:
+            break
+        dt_max = t_target - t
+        status, dt, new_events = advance(params, cell_f, cell_i, node_f, node_i, bc_kind,
+                                         bc_left, bc_right, faces, t, dt_max, cfl, order, eps,
+                                         events[n_events:], diag)
+        if status != STEP_OK:
+            break
+        if check_geometry:
+            bad = first_tangled_node(node_f, 0.5 * eps)
+            if bad >= 0:
+                diag[D_INDEX] = bad
+                diag[D_WHAT] = 0
+                status = STEP_TANGLED
+                break
+        t_new = t_target if dt >= dt_max * (1.0 - 1e-12) else t + dt
+        for k in range(n_events, n_events + new_events):
+            events[k, E_T] = t_new
+        n_events += new_events
+        row = steps_out[taken]
+        row[S_T] = t_new
+        row[S_DT] = dt
+        step_diagnostics(params, cell_f, cell_i, node_f, node_i, row[S_DIAG:])
+        probe_values(node_f, probe_nodes, probe_sides, row, S_DIAG + N_DIAG)
+        for i in range(n_nodes):
+            if node_i[NI_CRACKED, i] != 0 and node_i[NI_VAC, i] == 0:
+                monitor[M_CRACKED_MIN_P] = min(monitor[M_CRACKED_MIN_P], node_f[N_PSM, i],
+                                               node_f[N_PSP, i])
+        t = t_new
+        taken += 1
+    return status, t, taken, n_events
