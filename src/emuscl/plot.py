@@ -63,7 +63,7 @@ __all__ = [
     "run_plots",
     "plot_cli",
     "exact_riemann_profiles",
-    "riemann_exact_profiles",
+    "exact_from_solution",
     "vacuum_intervals",
     "node_kinds",
     "save",
@@ -474,7 +474,7 @@ def profiles(ds, frame=None, *, time=None, exact=None, ax=None, title=None):
     return fig
 
 
-def riemann_exact_profiles(solution, t: float, x0: float = 0.0, extent_left=None,
+def exact_from_solution(solution, t: float, x0: float = 0.0, extent_left=None,
                            extent_right=None) -> dict:
     """The ``exact`` mapping of :func:`profiles` from a RiemannSolution at time t."""
     x, rho, u, p = solution.eulerian(t, x0=x0, extent_left=extent_left,
@@ -488,9 +488,10 @@ def exact_riemann_profiles(solution, t: float, path, *, title: str = "", x0: flo
     """Draw an exact Riemann solution (rho, u, p against x at t) into the PNG ``path``.
 
     Used by ``emuscl riemann --plot FILE.png --time T``. An open vacuum (the NaN row of
-    ``eulerian``) is hatched between its two borders.
+    ``eulerian``) is hatched between its two borders; otherwise the contact
+    (x0 + u* t) is a dotted line.
     """
-    ex = riemann_exact_profiles(solution, t, x0, extent_left, extent_right)
+    ex = exact_from_solution(solution, t, x0, extent_left, extent_right)
     names = ("rho", "u", "p")
     with plot_style() as plt:
         fig, axes = _new_figure(plt, 3, 0.7 + PANEL_HEIGHT * 3)
@@ -505,8 +506,8 @@ def exact_riemann_profiles(solution, t: float, path, *, title: str = "", x0: flo
                     if 0 < i < ex["x"].size - 1:
                         a.axvspan(ex["x"][i - 1] / xf, ex["x"][i + 1] / xf, zorder=0.5,
                                   **_VACUUM_PATCH)
-                if abs(x0) < np.inf:
-                    a.axvline(x0 / xf, **_INTERFACE_LINE)
+                if not gap.size and getattr(solution, "u_star", None) is not None:
+                    a.axvline((x0 + t * solution.u_star) / xf, **_INTERFACE_LINE)  # contact
                 a.set_ylabel(_label(name, vunit))
             axes[-1].set_xlabel(_label("x", xunit))
             text = f"exact solution, t = {_fmt_time(t)}"
@@ -880,7 +881,7 @@ def _exact_overlay(ds, problem):
                        if kind != "transmissive" and need > have]
             if reached:
                 return None, f"exact omitted: waves reached the {' and '.join(reached)} end"
-            return riemann_exact_profiles(sol, t, x0, ext_l, ext_r), ""
+            return exact_from_solution(sol, t, x0, ext_l, ext_r), ""
         except Exception as exc:  # pragma: no cover - defensive
             return None, f"exact omitted: {' '.join(str(exc).split())}"
 

@@ -131,44 +131,27 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
         return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, 0)
 
     du = u_r - u_l
-    # P_3 is needed only if the root lies above a solid side's P_2.
-    for _ in range(2):
-        if side_l[S_PHASE] == 1.0 and math.isnan(side_l[12]) and side_l[S_P2] > p_v:
-            if needs_point3(side_r, side_l[S_P2]):
-                side_r = with_point3(side_r)
-            if _residual(side_l, side_r, du, side_l[S_P2])[0] < 0.0:
-                side_l = with_point3(side_l)
-        if side_r[S_PHASE] == 1.0 and math.isnan(side_r[12]) and side_r[S_P2] > p_v:
-            if needs_point3(side_l, side_r[S_P2]):
-                side_l = with_point3(side_l)
-            if _residual(side_l, side_r, du, side_r[S_P2])[0] < 0.0:
-                side_r = with_point3(side_r)
-    if needs_point3(side_l, p_v):
-        side_l = with_point3(side_l)
-    if needs_point3(side_r, p_v):
-        side_r = with_point3(side_r)
-
-    lo = p_v
-    f_lo, df_lo, fl, fr = _residual(side_l, side_r, du, lo)
-    if not math.isfinite(f_lo):
-        return _failure(INVALID_STATE, 0)
-    if f_lo >= 0.0:
-        return _vacuum_result(side_l, u_l, side_r, u_r, True, True, 0)
-
     c_l = side_l[S_C]
     c_r = side_r[S_C]
     scale = max(abs(P_l), abs(P_r), abs(p_v), 1.0)
-    if math.isfinite(p_guess) and p_guess > lo:
+    if math.isfinite(p_guess) and p_guess > p_v:
         P = p_guess
     else:
         P = (c_r * P_l + c_l * P_r - c_l * c_r * du) / (c_l + c_r)
-        if not P > lo:
-            P = lo + 0.5 * (min(max(P_l, P_r), lo + scale) - lo)
+        if not P > p_v:
+            P = p_v + 0.5 * (min(max(P_l, P_r), p_v + scale) - p_v)
+    # The vacuum test F(P_v) >= 0 is needed only until an iterate with F < 0 is found
+    # (F is increasing); P_3 of a solid side only once an iterate exceeds its P_2.
+    lo = p_v
+    lo_known = False
     hi = math.inf
-    u_scale = abs(u_l) + abs(u_r) + abs(fl) + abs(fr)
     iterations = 0
     converged = False
     for iterations in range(1, MAX_ITERATIONS + 1):
+        if needs_point3(side_l, P):
+            side_l = with_point3(side_l)
+        if needs_point3(side_r, P):
+            side_r = with_point3(side_r)
         F, dF, fl, fr = _residual(side_l, side_r, du, P)
         if not math.isfinite(F):
             hi = P
@@ -179,22 +162,49 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
             break
         if F < 0.0:
             lo = P
+            lo_known = True
         else:
             hi = P
         P_new = P - F / dF
+        # resolution in P: relative, plus the pressure change that moves u* by 1e-14 of
+        # the velocity scale (tiny where F is steep, i.e. near a vacuum P* -> 0)
+        u_scale = abs(u_l) + abs(u_r) + abs(fl) + abs(fr)
+        tolerance = 1e-14 * abs(P) + 1e-14 * u_scale / dF + 1e-300
+        if abs(P_new - P) <= tolerance and lo_known:  # a step below resolution: the root
+            P = P_new if lo <= P_new <= hi else P
+            converged = True
+            break
+        if not (lo < P_new < hi) and not lo_known:
+            if needs_point3(side_l, p_v):
+                side_l = with_point3(side_l)
+            if needs_point3(side_r, p_v):
+                side_r = with_point3(side_r)
+            f_lo, df_lo, fl, fr = _residual(side_l, side_r, du, p_v)
+            if not math.isfinite(f_lo):
+                return _failure(INVALID_STATE, iterations)
+            if f_lo >= 0.0:
+                return _vacuum_result(side_l, u_l, side_r, u_r, True, True, iterations)
+            lo_known = True
         if not (lo < P_new < hi):
-            if hi < math.inf:
-                P_new = 0.5 * (lo + hi)
-            else:
+            if hi == math.inf:
                 P_new = P + 2.0 * (P - lo) + scale
-        tolerance = 1e-14 * abs(P_new) + 1e-15 * scale
-        if abs(P_new - P) <= tolerance or hi - lo <= tolerance:
+            elif lo > 0.0:  # geometric bisection: P* may be orders below hi (gas vacuum)
+                P_new = math.sqrt(lo * hi)
+            elif lo == 0.0:
+                P_new = 1e-3 * hi
+            else:
+                P_new = 0.5 * (lo + hi)
+        if hi - lo <= tolerance and lo_known:
             P = P_new
             converged = True
             break
         P = P_new
     if not converged:
         return _failure(NOT_CONVERGED, iterations)
+    if needs_point3(side_l, P):
+        side_l = with_point3(side_l)
+    if needs_point3(side_r, P):
+        side_r = with_point3(side_r)
     F, dF, fl, fr = _residual(side_l, side_r, du, P)
     u_star = 0.5 * ((u_l - fl) + (u_r + fr))
     v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, P)
@@ -272,10 +282,21 @@ def solve_side_given_velocity(params, row, V, u, P, u_star, sign, p_floor):
         else:
             hi = P_star
         P_new = P_star - g / df
+        tolerance = 1e-14 * abs(P_star) + 1e-14 * (abs(u) + abs(u_star) + abs(f)) / df + 1e-300
+        if abs(P_new - P_star) <= tolerance:
+            P_star = P_new if lo <= P_new <= hi else P_star
+            converged = True
+            break
         if not (lo < P_new < hi):
-            P_new = 0.5 * (lo + hi) if hi < math.inf else P_star + 2.0 * (P_star - lo) + scale
-        tolerance = 1e-14 * abs(P_new) + 1e-15 * scale
-        if abs(P_new - P_star) <= tolerance or hi - lo <= tolerance:
+            if hi == math.inf:
+                P_new = P_star + 2.0 * (P_star - lo) + scale
+            elif lo > 0.0:
+                P_new = math.sqrt(lo * hi)
+            elif lo == 0.0:
+                P_new = 1e-3 * hi
+            else:
+                P_new = 0.5 * (lo + hi)
+        if hi - lo <= tolerance:
             P_star = P_new
             converged = True
             break

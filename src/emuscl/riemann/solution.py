@@ -374,7 +374,7 @@ def _resolve_state(which: str, material, state: dict) -> tuple[float, float, flo
     tau = float(eos.solid_tau(params, 0, 1.0 / rho, p))
     half_y = 0.5 * material.Y
     excess = abs(tau) - half_y
-    if excess > 0.0:
+    if excess > 1e-12 * half_y:  # rounding-level excess: the kernel clips tau silently
         margin = YIELD_MARGIN * half_y if half_y > 0.0 else 1e-9 * max(abs(p), material.m)
         if not math.isfinite(tau) or excess > margin:
             raise ValueError(f"{which}: shear tau = 3/4 (p - w(V)) = {tau:.6g} Pa lies beyond "
@@ -463,9 +463,9 @@ def solve(left, right, p_v: float | None = None) -> RiemannSolution:
     rho_right = 0.0 if row_r < 0 else float(1.0 / result[exact.R_V_RIGHT])
     waves = []
     if row_l >= 0:
-        waves.extend(_wave_entries("left", waves_l, wavecurves))
+        waves.extend(_wave_entries("left", waves_l, side_l[wavecurves.S_D2], wavecurves))
     if row_r >= 0:
-        waves.extend(_wave_entries("right", waves_r, wavecurves))
+        waves.extend(_wave_entries("right", waves_r, side_r[wavecurves.S_D2], wavecurves))
     return RiemannSolution(
         p_star=p_star,
         u_star=None if vacuum else u_left,
@@ -481,8 +481,12 @@ def solve(left, right, p_v: float | None = None) -> RiemannSolution:
     )
 
 
-def _wave_entries(side: str, waves: tuple, wc) -> list[dict]:
-    """DESIGN.md wave dicts of one side from its side_waves tuple (kind, a, b, c, d)."""
+def _wave_entries(side: str, waves: tuple, delta_2: float, wc) -> list[dict]:
+    """DESIGN.md wave dicts of one side from its side_waves tuple (kind, a, b, c, d).
+
+    Waves of zero strength are left out: the elastic fan of a state on its tension yield
+    line, the elastic precursor of a state on its compression yield line (delta_2 = 0).
+    """
     kind = int(waves[2])
     a, b, c, d = (float(x) for x in waves[3:7])
     sign = -1.0 if side == "left" else 1.0
@@ -507,7 +511,8 @@ def _wave_entries(side: str, waves: tuple, wc) -> list[dict]:
     elif kind == wc.ELASTIC_SHOCK:
         out = [shock("elastic_shock", a)]
     elif kind == wc.ELASTIC_PLASTIC_SHOCKS:
-        out = [shock("elastic_shock", a), shock("plastic_shock", b)]
+        out = [shock("elastic_shock", a)] if delta_2 > 1e-12 else []
+        out.append(shock("plastic_shock", b))
     elif kind == wc.ELASTOPLASTIC_SHOCK:
         out = [shock("elastoplastic_shock", a)]
     else:  # pragma: no cover - the kernel has no other codes
@@ -554,6 +559,18 @@ def riemann_cli(args) -> int:
     from ..deck import layer_x_extents, load_deck, riemann_layers
 
     deck_path = str(args.deck)
+    plot_path = getattr(args, "plot", None)
+    t_plot = getattr(args, "time", None)
+    if t_plot is not None and not (math.isfinite(t_plot) and t_plot >= 0.0):
+        raise InputError(f"emuscl riemann: --time: must be a finite time >= 0 s (got {t_plot!r})")
+    if plot_path is None and t_plot is not None:
+        raise InputError("emuscl riemann: --time: only meaningful with --plot FILE.png")
+    if plot_path is not None:
+        from pathlib import Path
+
+        folder = Path(plot_path).expanduser().resolve().parent
+        if not folder.is_dir():
+            raise InputError(f"{plot_path}: --plot: no such directory: {folder}")
     problem = load_deck(deck_path)
     (mat_l, state_l), (mat_r, state_r) = riemann_layers(problem)
     try:
@@ -564,12 +581,6 @@ def riemann_cli(args) -> int:
     except ValueError as exc:
         raise InputError(f"{deck_path}: layers: {exc}") from None
 
-    plot_path = getattr(args, "plot", None)
-    t_plot = getattr(args, "time", None)
-    if t_plot is not None and not (math.isfinite(t_plot) and t_plot >= 0.0):
-        raise InputError(f"emuscl riemann: --time: must be a finite time >= 0 s (got {t_plot!r})")
-    if plot_path is None and t_plot is not None:
-        raise InputError("emuscl riemann: --time: only meaningful with --plot FILE.png")
     if getattr(args, "json", False):
         sys.stdout.write(json.dumps(solution.to_json_dict()) + "\n")
     else:
@@ -597,34 +608,11 @@ def riemann_cli(args) -> int:
 
 def _plot(solution: RiemannSolution, t: float, path: str, title: str, x0: float,
           extent_left: float | None, extent_right: float | None) -> None:
-    """Draw rho, u, p against x at time t into ``path`` (emuscl.plot's helper if any)."""
-    try:
-        from .. import plot as plot_module
-    except ImportError:
-        plot_module = None
-    helper = getattr(plot_module, "exact_riemann_profiles", None) if plot_module else None
-    if helper is not None:
-        helper(solution, t, path, title=title, x0=x0, extent_left=extent_left,
-               extent_right=extent_right)
-        return
-    import matplotlib
+    """Draw rho, u, p against x at time t into ``path`` (:mod:`emuscl.plot` draws)."""
+    from ..plot import exact_riemann_profiles
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    x, rho, u, p = solution.eulerian(t, x0=x0, extent_left=extent_left,
-                                     extent_right=extent_right)
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7.0, 8.0))
-    for ax, values, label in zip(axes, (rho, u, p), ("rho (kg/m^3)", "u (m/s)", "p (Pa)")):
-        ax.plot(x, values, "-", lw=1.5)
-        ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel("x (m)")
-    axes[0].set_title(f"{title}\nexact solution, t = {t:g} s", fontsize=9)
-    fig.tight_layout()
     try:
-        fig.savefig(path, dpi=120)
+        exact_riemann_profiles(solution, t, path, title=title, x0=x0, extent_left=extent_left,
+                               extent_right=extent_right)
     except OSError as exc:
         raise InputError(f"{path}: cannot write the plot: {exc.strerror or exc}") from None
-    finally:
-        plt.close(fig)

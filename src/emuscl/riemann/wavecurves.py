@@ -8,7 +8,7 @@ at 2, and point 3 (3.7) once it is needed (:func:`with_point3`). Then
 :func:`side_waves` the star volume, star sound speed and the wave pattern.
 
 Solid cases of (3.10b), with the rarefaction integral split at the tension yield
-point 1 (the elastic part by 10-point Gauss-Legendre on an analytic integrand, the
+point 1 (the elastic part by 6-point Gauss-Legendre on an analytic integrand, the
 plastic part in closed form):
 
     P <= P_1         elastic + plastic rarefaction      f = -int C dV
@@ -38,7 +38,7 @@ from ..eos import (
 )
 from ..materials import GAMMA, GAS, PHASE, SOLID
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
 
 # Wave pattern codes of one side.
 NO_WAVE = 0
