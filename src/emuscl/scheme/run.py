@@ -11,7 +11,7 @@ from numba import njit
 
 from ..eos import JIT
 from .diagnostics import N_DIAG, first_tangled_node, probe_values, step_diagnostics
-from .grid import N_PSM, N_PSP, NI_CRACKED, NI_VAC, STEP_OK, STEP_TANGLED
+from .grid import N_PSM, N_PSP, N_PV, NI_CRACKED, NI_VAC, STEP_OK, STEP_TANGLED
 from .step import D_INDEX, D_WHAT, advance
 
 # Columns of a step row: t after the step, dt, the diagnostics, then 3 per probe.
@@ -61,7 +61,8 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
         step_diagnostics(params, cell_f, cell_i, node_f, node_i, row[S_DIAG:])
         probe_values(node_f, probe_nodes, probe_sides, row, S_DIAG + N_DIAG)
         for i in range(n_nodes):
-            if node_i[NI_CRACKED, i] != 0 and node_i[NI_VAC, i] == 0:
+            # cracked before this step's solve: its threshold p_v was 0 (phi = 0 in (2.11))
+            if node_i[NI_CRACKED, i] != 0 and node_i[NI_VAC, i] == 0 and node_f[N_PV, i] == 0.0:
                 monitor[M_CRACKED_MIN_P] = min(monitor[M_CRACKED_MIN_P], node_f[N_PSM, i],
                                                node_f[N_PSP, i])
         t = t_new
