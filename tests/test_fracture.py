@@ -115,9 +115,20 @@ def test_water_rock_air_balances(water_rock_air):
     # round-off of x (~1e-16 m per step) relative to the narrowest cell (~0.013 m)
     # accumulated over ~450 steps
     np.testing.assert_allclose(widths, g.cell_f[C_V] * g.cell_f[C_DM], rtol=1e-10)
+    # Table II's rounded shock state sends a weak wave left from x = -0.5 m as well; the
+    # balance holds until it (numerically: its first cells) reaches the left end.
+    water = mats.LIBRARY["water"]
+    weak = solve((water, {"u": 18.8852, "p": 28877500.0}), (water, {"u": 0.0, "p": 101325.0}))
+    left_speed = max(abs(w.get("speed", w.get("speed_head", 0.0))) for w in weak.waves
+                     if w["side"] == "left")
+    mass_to_end = 1.0 * float(ds.rho[0].values[0])
+    t_reach = 0.8 * mass_to_end / left_speed
+    assert 4e-4 < t_reach < 1.25e-3
+    keep = ds.t_step.values < t_reach
     m0 = float(ds.momentum[0] - ds.dt[0] * (28877500.0 - 101325.0))
     scale = float(np.max(np.abs(ds.momentum.values)))
-    np.testing.assert_allclose(ds.momentum.values - m0, (28877500.0 - 101325.0) * ds.t_step.values,
+    np.testing.assert_allclose(ds.momentum.values[keep] - m0,
+                               (28877500.0 - 101325.0) * ds.t_step.values[keep],
                                rtol=1e-12, atol=1e-12 * scale)
     assert float(ds.mass[-1]) == pytest.approx(float(ds.mass[0]), rel=1e-15)
 
