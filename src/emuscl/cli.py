@@ -305,10 +305,11 @@ def main(argv: list[str] | None = None) -> int:
         except NumericalFailure as exc:
             print(f"emuscl: numerical failure: {exc}", file=sys.stderr)
             for key, value in exc.details.items():
-                print(f"  {key}: {value}", file=sys.stderr)
+                if key != "riemann_deck":  # written to a replay file instead
+                    print(f"  {key}: {value}", file=sys.stderr)
             return errors.NUMERICAL
-        except KeyboardInterrupt:
-            print("emuscl: interrupted", file=sys.stderr)
+        except KeyboardInterrupt as exc:
+            print(f"emuscl: {exc}" if str(exc) else "emuscl: interrupted", file=sys.stderr)
             return errors.INTERRUPTED
         except BrokenPipeError:  # e.g. `emuscl deck --schema | head`
             try:

@@ -29,7 +29,7 @@ from .errors import InputError, NumericalFailure
 from .eos import water_volume
 from .scheme.diagnostics import N_DIAG, cell_output
 from .scheme.grid import (
-    BC_NAMES, C_DM, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW, N_DAMAGE, N_PSM,
+    BC_NAMES, C_DM, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW, N_DAMAGE, N_PSM, N_PV,
     N_USM, N_USP, N_XM, N_XP, NI_CRACKED, NI_VAC, STEP_DT_COLLAPSED, STEP_NONFINITE,
     STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid,
 )
@@ -37,6 +37,7 @@ from .scheme.run import E_CAUSE, E_KIND, E_NODE, E_T, advance_many
 from .scheme.step import D_INDEX, D_WHAT, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR
 
 STEP_BUFFER = 1024
+CHUNK_SECONDS = 0.1  # the loop returns to Python (frames, signals) about this often
 STATUS_TEXT = {
     STEP_RIEMANN_FAILED: "the local Riemann problem could not be solved",
     STEP_NONFINITE: "a cell state became non-finite or left its EOS",
@@ -235,36 +236,39 @@ class Simulation:
 
     # -- running -------------------------------------------------------------------
 
-    def run(self, output=None, *, progress: bool | None = None, max_steps: int | None = None):
+    def run(self, output=None, *, progress: bool | None = None, max_steps: int | None = None,
+            checkpoint_every: "CheckpointSchedule | None" = None, resume: bool = False,
+            handle_signals: bool = False):
         """Run to t_end, writing ``output`` (NetCDF); returns the output as a Dataset.
 
         With ``output=None`` the file goes to a temporary directory and the Dataset is
         loaded into memory. ``max_steps`` stops early (the last state is still a frame).
+        ``checkpoint_every`` stores the whole state in the file's ``checkpoint`` group on
+        a step or wall-time schedule; ``resume`` continues an existing file from its
+        checkpoint (the result is bitwise the uninterrupted one). With
+        ``handle_signals`` SIGINT and SIGTERM stop the run after the current step, write
+        a frame and a checkpoint, and raise :class:`Interrupted`.
         """
         from .output import RunWriter, open_run
 
         temp_dir = None
         if output is None:
+            if resume:
+                raise InputError("resume: needs the output file of the interrupted run (-o)")
             temp_dir = tempfile.TemporaryDirectory(prefix="emuscl-")
             output = Path(temp_dir.name) / "run.nc"
         output = Path(output)
         if output.parent and not output.parent.exists():
             output.parent.mkdir(parents=True, exist_ok=True)
-        problem = self.problem
-        g = self.grid
-        setup = self.setup
-        writer = RunWriter(
-            output, n_cells=g.n_cells,
-            cell_static=dict(r=setup.r, dr=g.cell_f[C_DM] / problem.ref_density,
-                             layer=setup.layer_of_cell.astype(np.int32),
-                             phase=g.params[g.cell_i[CI_ROW], mats.PHASE].astype(np.int8)),
-            attrs=dict(title=problem.title, deck=problem.deck_text, emuscl_version=_version(),
-                       order=problem.order, cfl=problem.cfl, t_end=problem.t_end,
-                       ref_density=problem.ref_density, materials=_material_table(problem)),
-            probe_names=[p.name for p in problem.probes],
-            layer_materials=[layer.material for layer in problem.layers])
+        self.output = output
+        if resume:
+            writer = self._resume_writer(output)
+        else:
+            writer = self._new_writer(output)
+        stop = _StopFlag(handle_signals)
         try:
-            self._loop(writer, progress, max_steps)
+            with stop:
+                self._loop(writer, progress, max_steps, checkpoint_every, stop)
         finally:
             writer.close()
         ds = open_run(output)
@@ -274,7 +278,73 @@ class Simulation:
             temp_dir.cleanup()
         return ds
 
-    def _loop(self, writer, progress, max_steps):
+    def _new_writer(self, output):
+        from .output import RunWriter
+
+        problem = self.problem
+        g = self.grid
+        setup = self.setup
+        return RunWriter(
+            output, n_cells=g.n_cells,
+            cell_static=dict(r=setup.r, dr=g.cell_f[C_DM] / problem.ref_density,
+                             layer=setup.layer_of_cell.astype(np.int32),
+                             phase=g.params[g.cell_i[CI_ROW], mats.PHASE].astype(np.int8)),
+            attrs=dict(title=problem.title, deck=problem.deck_text, emuscl_version=_version(),
+                       order=problem.order, cfl=problem.cfl, t_end=problem.t_end,
+                       ref_density=problem.ref_density, materials=_material_table(problem)),
+            probe_names=[p.name for p in problem.probes],
+            layer_materials=[layer.material for layer in problem.layers])
+
+    # -- checkpoints ---------------------------------------------------------------
+
+    def _checkpoint(self, writer, next_frame):
+        g = self.grid
+        writer.write_group("checkpoint", dict(
+            cell_f=g.cell_f, cell_i=g.cell_i, node_f=g.node_f, node_i=g.node_i,
+            monitor=self.monitor, t=float(self.t), steps=int(self.steps),
+            next_frame=int(next_frame), n_frames=int(self._frames_written),
+            n_steps=int(writer.n_steps), n_events=int(writer.n_events),
+            order=int(self.problem.order), cfl=float(self.problem.cfl),
+            n_cells=int(g.n_cells)))
+        self._last_checkpoint_wall = time.perf_counter()
+
+    def _resume_writer(self, output):
+        from .output import RunWriter, read_group
+
+        if not output.is_file():
+            raise InputError(f"{output}: --resume: no such output file")
+        ckpt = read_group(output, "checkpoint")
+        if ckpt is None:
+            raise InputError(f"{output}: --resume: the file holds no checkpoint "
+                             "(run with --checkpoint-every, or start afresh without --resume)")
+        g = self.grid
+        if (int(ckpt["n_cells"]) != g.n_cells or int(ckpt["order"]) != self.problem.order
+                or float(ckpt["cfl"]) != self.problem.cfl):
+            raise InputError(f"{output}: --resume: the checkpoint was written with other "
+                             "settings (cells, order or cfl differ from this command's)")
+        from .output import open_run
+
+        with open_run(output) as stored:
+            stored_deck = stored.attrs.get("deck")
+        if stored_deck is not None and stored_deck != self.problem.deck_text:
+            raise InputError(f"{output}: --resume: the file was written from a different deck")
+        writer = RunWriter.reopen(output)
+        for name in ("cell_f", "cell_i", "node_f", "node_i"):
+            target = getattr(g, name)
+            target[...] = np.asarray(ckpt[name], dtype=target.dtype)
+        self.monitor[...] = np.asarray(ckpt["monitor"], dtype=float)
+        self.t = float(ckpt["t"])
+        self.steps = int(ckpt["steps"])
+        self._resume_frame = int(ckpt["next_frame"])
+        writer.truncate(n_frames=int(ckpt["n_frames"]), n_steps=int(ckpt["n_steps"]),
+                        n_events=int(ckpt["n_events"]))
+        self._frames_written = int(ckpt["n_frames"])
+        self._events_written = 0
+        return writer
+
+    # -- the loop ------------------------------------------------------------------
+
+    def _loop(self, writer, progress, max_steps, checkpoint_every, stop):
         problem = self.problem
         g = self.grid
         n = g.n_cells
@@ -283,23 +353,37 @@ class Simulation:
         diag = np.zeros(2, dtype=np.int64)
         n_probe = len(problem.probes)
         buffer = np.zeros((STEP_BUFFER, 2 + N_DIAG + 3 * n_probe))
-        cells, nodes = self.frame_arrays()
-        writer.write_frame(0.0, cells, nodes)
         frames = self._frame_times()
-        next_frame = 0
+        resumed = getattr(self, "_resume_frame", None)
+        if resumed is None:
+            cells, nodes = self.frame_arrays()
+            writer.write_frame(0.0, cells, nodes)
+            self._frames_written = 1
+            next_frame = 0
+        else:
+            next_frame = resumed
         bar = _progress_bar(problem.t_end, progress)
         wall = time.perf_counter()
+        self._last_checkpoint_wall = wall
+        seconds_per_step = 1e-4
         t = self.t
         try:
             while next_frame < len(frames):
                 target = frames[next_frame]
-                limit = STEP_BUFFER if max_steps is None else min(STEP_BUFFER, max_steps - self.steps)
+                limit = max(1, min(STEP_BUFFER, int(CHUNK_SECONDS / seconds_per_step)))
+                if max_steps is not None:
+                    limit = min(limit, max_steps - self.steps)
+                if checkpoint_every is not None and checkpoint_every.steps:
+                    limit = min(limit, checkpoint_every.steps - self.steps % checkpoint_every.steps)
+                chunk_start = time.perf_counter()
                 status, t_new, taken, n_events = advance_many(
                     g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, g.bc_kind, g.bc_left,
                     g.bc_right, faces, t, target, problem.cfl, problem.order,
                     problem.vacuum_epsilon, events, 0, diag, buffer[:limit],
                     self.setup.probe_nodes, self.setup.probe_sides, self.check_geometry,
                     self.monitor)
+                if taken:
+                    seconds_per_step = max((time.perf_counter() - chunk_start) / taken, 1e-7)
                 self.steps += taken
                 self._flush_steps(writer, buffer, taken)
                 for k in range(n_events):
@@ -311,13 +395,23 @@ class Simulation:
                     rate = self.steps / max(time.perf_counter() - wall, 1e-9)
                     bar.set_postfix(steps=self.steps, steps_per_s=f"{rate:.0f}")
                 t = t_new
+                self.t = t
                 if status != STEP_OK:
-                    self.t = t
                     raise self._failure(status, t, diag, faces, writer)
                 if t == target:
                     cells, nodes = self.frame_arrays()
                     writer.write_frame(t, cells, nodes)
+                    self._frames_written += 1
                     next_frame += 1
+                if checkpoint_every is not None and checkpoint_every.due(self, time.perf_counter()):
+                    self._checkpoint(writer, next_frame)
+                if stop.requested and next_frame < len(frames):
+                    self._checkpoint(writer, next_frame)
+                    cells, nodes = self.frame_arrays()
+                    writer.write_frame(t, cells, nodes)
+                    raise Interrupted(
+                        f"{self.output}: interrupted at t = {t:.6e} s (step {self.steps}); every "
+                        "frame so far is kept with a checkpoint: continue with --resume")
                 if max_steps is not None and self.steps >= max_steps:
                     if t != target:
                         cells, nodes = self.frame_arrays()
@@ -350,6 +444,7 @@ class Simulation:
         g = self.grid
         index = int(diag[D_INDEX])
         names = self.setup.material_names
+        details = dict(t=t, step=self.steps)
         if diag[D_WHAT] == 0:
             i = index
             left = right = None
@@ -362,23 +457,127 @@ class Simulation:
                 right = dict(material=names[g.cell_i[CI_ROW, j]], rho=1.0 / faces[F_VL, j],
                              u=faces[F_UL, j], p=faces[F_PL, j])
             where = f"node {i}"
-            details = dict(t=t, step=self.steps, node=i, left=left, right=right)
+            details.update(node=i, left=left, right=right, p_v=float(g.node_f[N_PV, i]))
+            if left is not None and right is not None:
+                details["riemann_deck"] = _replay_deck(self.problem, left, right, t, i)
         else:
             j = index
             where = f"cell {j}"
-            details = dict(t=t, step=self.steps, cell=j,
-                           state=dict(material=names[g.cell_i[CI_ROW, j]], V=g.cell_f[C_V, j],
-                                      u=g.cell_f[C_U, j], p=g.cell_f[C_P, j]))
+            details.update(cell=j, state=dict(material=names[g.cell_i[CI_ROW, j]],
+                                              rho=1.0 / g.cell_f[C_V, j], u=g.cell_f[C_U, j],
+                                              p=g.cell_f[C_P, j]))
+        states = {k: v for k, v in details.items() if k in ("left", "right", "state")}
         message = (f"numerical failure at t = {t:.6e} s (step {self.steps}), {where}: "
-                   f"{STATUS_TEXT.get(status, 'unknown failure')}; states: "
-                   f"{json.dumps({k: v for k, v in details.items() if k in ('left', 'right', 'state')})}")
+                   f"{STATUS_TEXT.get(status, 'unknown failure')}; states (SI): "
+                   f"{json.dumps(states)}")
         try:
-            flat = {"t": t, "step": float(self.steps), "status": float(status),
-                    "where": where, "message": message, "details": json.dumps(details)}
+            flat = {"t": t, "step": int(self.steps), "status": int(status), "where": where,
+                    "message": message, "details": json.dumps(details)}
+            if "riemann_deck" in details:
+                flat["riemann_deck"] = details["riemann_deck"]
             writer.write_group("failure", flat)
         except Exception:  # pragma: no cover - the frames already written stay valid
             pass
         return NumericalFailure(message, details)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float) and not math.isfinite(value):
+        return "inf" if value > 0 else ("-inf" if value < 0 else "nan")
+    return repr(float(value)) if isinstance(value, float) else str(value)
+
+
+def _replay_deck(problem, left: dict, right: dict, t: float, node: int) -> str:
+    """A two-layer Riemann deck of a failing node problem (``emuscl riemann`` replays it)."""
+    lines = [f"title = {json.dumps(f'replay of node {node} at t = {t:.6e} s: {problem.title}')}",
+             "", "[run]", "t_end = 1e-6", ""]
+    for name in sorted({left["material"], right["material"]}):
+        material = problem.materials[name]
+        if mats.LIBRARY.get(name) == material:
+            continue
+        lines.append(f"[materials.{name}]")
+        lines.append(f"model = {json.dumps(material.model)}")
+        for key, value in mats.material_fields(material).items():
+            if key != "source":
+                lines.append(f"{key} = {_toml_value(value)}")
+        lines.append("")
+    for side, state, extent in (("left", left, "[-1.0, 0.0]"), ("right", right, "[0.0, 1.0]")):
+        material = problem.materials[state["material"]]
+        if isinstance(material, mats.Water):
+            values = f"u = {_toml_value(state['u'])}, p = {_toml_value(state['p'])}"
+        else:
+            values = (f"rho = {_toml_value(state['rho'])}, u = {_toml_value(state['u'])}, "
+                      f"p = {_toml_value(state['p'])}")
+        lines += ["[[layers]]", f"material = {json.dumps(state['material'])}", f"x = {extent}",
+                  "cells = 1", f"state = {{ {values} }}", ""]
+    return "\n".join(lines)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by SIGINT/SIGTERM after writing a frame and a checkpoint."""
+
+
+class _StopFlag:
+    """Turns SIGINT and SIGTERM into a request to stop after the current step."""
+
+    def __init__(self, active: bool):
+        self.active = active
+        self.requested = False
+        self._previous = {}
+
+    def _handler(self, signum, frame):
+        self.requested = True
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        if self.active and threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._previous[sig] = signal.signal(sig, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        import signal
+
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        self._previous.clear()
+        return False
+
+
+class CheckpointSchedule:
+    """``--checkpoint-every``: ``N`` (steps) or ``Ns`` (seconds of wall time)."""
+
+    def __init__(self, steps: int | None = None, seconds: float | None = None):
+        self.steps = steps
+        self.seconds = seconds
+
+    @classmethod
+    def parse(cls, text: str, source: str = "--checkpoint-every") -> "CheckpointSchedule":
+        value = str(text).strip().lower()
+        try:
+            if value.endswith("s"):
+                seconds = float(value[:-1])
+                if seconds > 0.0 and math.isfinite(seconds):
+                    return cls(seconds=seconds)
+            else:
+                steps = int(value)
+                if steps >= 1:
+                    return cls(steps=steps)
+        except ValueError:
+            pass
+        raise InputError(f"{source}: expected a step count (e.g. 1000) or wall seconds "
+                         f"(e.g. 60s), got {text!r}")
+
+    def due(self, sim, now: float) -> bool:
+        if self.steps:
+            return sim.steps > 0 and sim.steps % self.steps == 0
+        return now - sim._last_checkpoint_wall >= self.seconds
 
 
 def _progress_bar(total, progress):
@@ -393,17 +592,32 @@ def _progress_bar(total, progress):
 
 
 def run_cli(args) -> int:
-    """``emuscl run DECK [-o OUT] [--order] [--refine] [--cfl] [--plots DIR] [--quiet]``."""
+    """``emuscl run DECK [-o OUT] [--order] [--refine] [--cfl] [--plots DIR] [--quiet]
+    [--checkpoint-every N|Ns] [--resume]``."""
     problem = load_deck(args.deck)
     if getattr(args, "refine", None):
         problem = problem.with_refine(args.refine)
     problem = problem.with_run(order=getattr(args, "order", None), cfl=getattr(args, "cfl", None))
-    if getattr(args, "checkpoint_every", None) or getattr(args, "resume", False):
-        raise InputError(f"{args.deck}: --checkpoint-every/--resume: not available in this build yet")
+    schedule = None
+    if getattr(args, "checkpoint_every", None):
+        schedule = CheckpointSchedule.parse(args.checkpoint_every)
+    resume = bool(getattr(args, "resume", False))
     output = Path(args.output) if getattr(args, "output", None) else Path(Path(args.deck).stem + ".nc")
+    if output.exists() and not resume:
+        output.unlink()
     sim = Simulation(problem)
     quiet = getattr(args, "quiet", False)
-    ds = sim.run(output, progress=None if not quiet else False)
+    try:
+        ds = sim.run(output, progress=None if not quiet else False, checkpoint_every=schedule,
+                     resume=resume, handle_signals=True)
+    except NumericalFailure as failure:
+        replay = failure.details.get("riemann_deck") if failure.details else None
+        if replay:
+            path = output.with_suffix(".failure.toml")
+            path.write_text(replay)
+            raise NumericalFailure(f"{failure}; replay the node problem with: emuscl riemann {path}",
+                                   failure.details) from None
+        raise
     if not quiet:
         print(f"{output}: {sim.steps} steps to t = {sim.t:.6e} s in {sim.wall_time:.2f} s "
               f"({sim.steps * sim.grid.n_cells / max(sim.wall_time, 1e-9) / 1e6:.2f} M cell-updates/s)")

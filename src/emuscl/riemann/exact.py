@@ -31,11 +31,9 @@ from .wavecurves import (
     S_P2,
     S_PHASE,
     leading_speed,
-    needs_point3,
     side_state,
     side_waves,
     wave_curve,
-    with_point3,
 )
 
 OK = 0
@@ -72,14 +70,10 @@ def _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations):
     kind_left = 0
     kind_right = 0
     if has_left:
-        if needs_point3(side_l, 0.0):
-            side_l = with_point3(side_l)
         f, df = wave_curve(side_l, 0.0)
         u_left = u_l - f
         v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, 0.0)
     if has_right:
-        if needs_point3(side_r, 0.0):
-            side_r = with_point3(side_r)
         f, df = wave_curve(side_r, 0.0)
         u_right = u_r + f
         v_right, c_right, kind_right, w_right, b, c, d = side_waves(side_r, 0.0)
@@ -141,17 +135,17 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
         if not P > p_v:
             P = p_v + 0.5 * (min(max(P_l, P_r), p_v + scale) - p_v)
     # The vacuum test F(P_v) >= 0 is needed only until an iterate with F < 0 is found
-    # (F is increasing); P_3 of a solid side only once an iterate exceeds its P_2.
+    # (F is increasing).
     lo = p_v
     lo_known = False
     hi = math.inf
+    f_at_lo = math.nan
+    f_at_hi = math.nan
+    kept = 0  # Illinois: +n when lo was kept n times in a row, -n for hi
+    evaluated = False  # fl, fr belong to the final P
     iterations = 0
     converged = False
     for iterations in range(1, MAX_ITERATIONS + 1):
-        if needs_point3(side_l, P):
-            side_l = with_point3(side_l)
-        if needs_point3(side_r, P):
-            side_r = with_point3(side_r)
         F, dF, fl, fr = _residual(side_l, side_r, du, P)
         if not math.isfinite(F):
             hi = P
@@ -159,34 +153,46 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
             continue
         if F == 0.0:
             converged = True
+            evaluated = True
             break
         if F < 0.0:
             lo = P
+            f_at_lo = F
             lo_known = True
+            kept = min(kept, 0) - 1
         else:
             hi = P
+            f_at_hi = F
+            kept = max(kept, 0) + 1
         P_new = P - F / dF
         # resolution in P: relative, plus the pressure change that moves u* by 1e-14 of
         # the velocity scale (tiny where F is steep, i.e. near a vacuum P* -> 0)
         u_scale = abs(u_l) + abs(u_r) + abs(fl) + abs(fr)
         tolerance = 1e-14 * abs(P) + 1e-14 * u_scale / dF + 1e-300
-        if abs(P_new - P) <= tolerance and lo_known:  # a step below resolution: the root
-            P = P_new if lo <= P_new <= hi else P
+        if abs(P_new - P) <= tolerance and lo_known:  # a step below resolution: P is the root
             converged = True
+            evaluated = True
             break
         if not (lo < P_new < hi) and not lo_known:
-            if needs_point3(side_l, p_v):
-                side_l = with_point3(side_l)
-            if needs_point3(side_r, p_v):
-                side_r = with_point3(side_r)
             f_lo, df_lo, fl, fr = _residual(side_l, side_r, du, p_v)
             if not math.isfinite(f_lo):
                 return _failure(INVALID_STATE, iterations)
             if f_lo >= 0.0:
                 return _vacuum_result(side_l, u_l, side_r, u_r, True, True, iterations)
             lo_known = True
+            f_at_lo = f_lo
         if not (lo < P_new < hi):
-            if hi == math.inf:
+            if hi < math.inf and math.isfinite(f_at_lo) and math.isfinite(f_at_hi):
+                # regula falsi in the bracket, Illinois-weighted: F has a kink at P_2 or
+                # at the state of a side on its yield line, where Newton overshoots
+                w_lo = 0.5 if kept >= 2 else 1.0
+                w_hi = 0.5 if kept <= -2 else 1.0
+                a = f_at_lo * w_lo
+                b = f_at_hi * w_hi
+                P_new = (lo * b - hi * a) / (b - a)
+                if not (lo < P_new < hi):
+                    P_new = 0.5 * (lo + hi)
+            elif hi == math.inf:
                 P_new = P + 2.0 * (P - lo) + scale
             elif lo > 0.0:  # geometric bisection: P* may be orders below hi (gas vacuum)
                 P_new = math.sqrt(lo * hi)
@@ -201,11 +207,8 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
         P = P_new
     if not converged:
         return _failure(NOT_CONVERGED, iterations)
-    if needs_point3(side_l, P):
-        side_l = with_point3(side_l)
-    if needs_point3(side_r, P):
-        side_r = with_point3(side_r)
-    F, dF, fl, fr = _residual(side_l, side_r, du, P)
+    if not evaluated:
+        F, dF, fl, fr = _residual(side_l, side_r, du, P)
     u_star = 0.5 * ((u_l - fl) + (u_r + fr))
     v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, P)
     v_right, c_right, kind_right, w_right, b, c, d = side_waves(side_r, P)
@@ -230,8 +233,6 @@ def solve_side_given_pressure(params, row, V, u, P, P_star, sign):
     if not state_is_valid(params, row, V, u, P):
         return INVALID_STATE, math.nan, math.nan, math.nan, math.nan
     side = side_state(params, row, V, P)
-    if needs_point3(side, P_star):
-        side = with_point3(side)
     f, df = wave_curve(side, P_star)
     v_star, c_star, kind, w, b, c, d = side_waves(side, P_star)
     if kind == 0:
@@ -252,7 +253,6 @@ def solve_side_given_velocity(params, row, V, u, P, u_star, sign, p_floor):
         return INVALID_STATE, math.nan, math.nan, math.nan, math.nan, math.nan, 0
     side = side_state(params, row, V, P)
     target = sign * (u_star - u)
-    side = with_point3(side) if side[S_PHASE] == 1.0 else side
     lo = p_floor
     f_lo, df_lo = wave_curve(side, lo)
     if f_lo >= target:

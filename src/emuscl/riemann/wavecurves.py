@@ -2,13 +2,14 @@
 
 A side of a Riemann problem is first summarised once by :func:`side_state` into a flat
 tuple (``Side``) holding everything the curve needs: the state, its Lagrangian sound
-speed, and for a solid the yield points 1 and 2 (2.5b,c), the elastic precursor speed
-at 2, and point 3 (3.7) once it is needed (:func:`with_point3`). Then
+speed, and for a solid the yield points 1 and 2 (2.5b,c) and the elastic precursor speed
+at 2; point 3 (3.7) is computed only for reports (:func:`with_point3`). Then
 :func:`wave_curve` returns ``(f, df/dP)`` for any ``P`` above the side's EOS floor, and
 :func:`side_waves` the star volume, star sound speed and the wave pattern.
 
 Solid cases of (3.10b), with the rarefaction integral split at the tension yield
-point 1 (the elastic part by 6-point Gauss-Legendre on an analytic integrand, the
+point 1 (the elastic part by 4-point Gauss-Legendre on an analytic integrand over an
+interval |delta| <= Y/G (about 0.01): error below 1e-15 relative, the
 plastic part in closed form):
 
     P <= P_1         elastic + plastic rarefaction      f = -int C dV
@@ -38,7 +39,7 @@ from ..eos import (
 )
 from ..materials import GAMMA, GAS, PHASE, SOLID
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(4)
 
 # Wave pattern codes of one side.
 NO_WAVE = 0
@@ -126,6 +127,7 @@ def with_point3(side):
 
 @njit(**JIT)
 def needs_point3(side, P):
+    """True when a report at P needs P_3 of a solid side not computed yet."""
     return side[S_PHASE] == SOLID and P > side[S_P2] and math.isnan(side[S_P3])
 
 
@@ -183,7 +185,9 @@ def _gas_curve(side, P):
 def wave_curve(side, P):
     """(f, df/dP) of (3.10b), (3.12b), (3.13b) with (3.21) at pressure P.
 
-    For a solid above P_2 the side must carry P_3 (see :func:`with_point3`).
+    Above P_2 the two-shock and single-shock cases are told apart by the plastic
+    shock speed itself: P <= P_3 exactly when W_p <= W_e(P_2) (3.7), so P_3 need not be
+    known (:func:`with_point3` computes it for reports).
     """
     if side[S_PHASE] == GAS:
         return _gas_curve(side, P)
@@ -206,15 +210,16 @@ def wave_curve(side, P):
             integral += _plastic_integral(side, delta, d1)
         return -integral, 1.0 / math.sqrt(c2)
     p2 = side[S_P2]
-    if P <= p2 or P > side[S_P3]:
-        dv = -v_s * math.expm1(-delta)
-        w = math.sqrt(dp / dv) if dv > 0.0 else math.sqrt(c2)
-        return dp / w, 0.5 * (1.0 / w + w / c2)
-    dv2 = -v_s * math.exp(-d2) * math.expm1(-(delta - d2))
-    dp2 = P - p2
-    wp = math.sqrt(dp2 / dv2) if dv2 > 0.0 else math.sqrt(c2)
-    f2 = math.sqrt((p2 - p_s) * (-v_s * math.expm1(-d2)))
-    return f2 + dp2 / wp, 0.5 * (1.0 / wp + wp / c2)
+    if P > p2:
+        dv2 = -v_s * math.exp(-d2) * math.expm1(-(delta - d2))
+        dp2 = P - p2
+        wp = math.sqrt(dp2 / dv2) if dv2 > 0.0 else math.sqrt(c2)
+        if wp <= side[S_W2]:  # P <= P_3: the plastic shock trails the precursor (3.7)
+            f2 = math.sqrt((p2 - p_s) * (-v_s * math.expm1(-d2)))
+            return f2 + dp2 / wp, 0.5 * (1.0 / wp + wp / c2)
+    dv = -v_s * math.expm1(-delta)
+    w = math.sqrt(dp / dv) if dv > 0.0 else math.sqrt(c2)
+    return dp / w, 0.5 * (1.0 / w + w / c2)
 
 
 @njit(**JIT)
@@ -273,11 +278,11 @@ def side_waves(side, P):
     if P <= p2:
         w = math.sqrt(dp / (-v_s * math.expm1(-delta)))
         return v_star, c_star, ELASTIC_SHOCK, w, 0.0, 0.0, 0.0
-    if P > side[S_P3]:
+    dv2 = -v_s * math.exp(-d2) * math.expm1(-(delta - d2))
+    wp = math.sqrt((P - p2) / dv2) if dv2 > 0.0 else c_star
+    if wp > side[S_W2]:  # P > P_3
         w = math.sqrt(dp / (-v_s * math.expm1(-delta)))
         return v_star, c_star, ELASTOPLASTIC_SHOCK, w, 0.0, 0.0, 0.0
-    dv2 = -v_s * math.exp(-d2) * math.expm1(-(delta - d2))
-    wp = math.sqrt((P - p2) / dv2)
     return v_star, c_star, ELASTIC_PLASTIC_SHOCKS, side[S_W2], wp, 0.0, 0.0
 
 
