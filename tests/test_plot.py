@@ -63,6 +63,42 @@ cells = 25
 state = { rho = 7755.74, u = 1000.0, p = -1.9e9 }
 """
 
+# The flagship explosion (examples/explosion_steel_water_gas.toml), coarse and shorter:
+# products expanding into a vacuum boundary (x span 2.5 m -> 28 m: the auto rule picks
+# r), spall in the plate, cavitation in the water, an interface opening.
+EXPLOSION = """\
+title = "Explosion-steel-water-gas, coarse"
+[run]
+t_end = 1.0e-3
+cfl = 1.0
+order = 2
+frames = [5.0e-4]
+ref_density = 1.0
+[boundary]
+left = { type = "vacuum" }
+right = { type = "wall" }
+[[layers]]
+material = "products"
+r = [0.0, 160.0]
+cells = 10
+profile = { kind = "cj_taylor_wave", rho0 = 1600.0, D = 7667.0 }
+[[layers]]
+material = "steel"
+r = [160.0, 1720.0]
+cells = 30
+state = { rho = 7800.01, u = 0.0, p = 506625.0 }
+[[layers]]
+material = "water"
+r = [1720.0, 2720.0]
+cells = 15
+state = { u = 0.0, p = 506625.0 }
+[[layers]]
+material = "air"
+r = [2720.0, 2726.125]
+cells = 8
+state = { rho = 6.125, u = 0.0, p = 506625.0 }
+"""
+
 UNIT = re.compile(r"\(.+\)")
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -88,6 +124,18 @@ def sod(tmp_path_factory):
 @pytest.fixture(scope="module")
 def steel(tmp_path_factory):
     return _run(tmp_path_factory, "steel", STEEL)
+
+
+@pytest.fixture(scope="module")
+def explosion(tmp_path_factory):
+    return _run(tmp_path_factory, "explosion", EXPLOSION)
+
+
+@pytest.fixture
+def explosion_ds(explosion):
+    ds = open_run(explosion[1])
+    yield ds
+    ds.close()
 
 
 @pytest.fixture
@@ -260,7 +308,11 @@ def test_exact_overlay_for_riemann_decks(sod, sod_ds, steel, steel_ds):
 
     exact_at = plot._exact_overlay(sod_ds, load_deck(sod[0]))
     exact, note = exact_at(0.2)
-    assert note == "" and set(exact) == {"x", "rho", "u", "p"}
+    assert note == "" and set(exact) == {"x", "rho", "u", "p", "r"}
+    # r: the mass coordinate of the samples; the whole mass stays between the ends
+    assert exact["r"][0] == pytest.approx(0.0, abs=1e-12)
+    assert exact["r"][-1] == pytest.approx(plot.r_nodes(sod_ds)[-1], rel=1e-4)
+    assert np.all(np.diff(exact["r"]) >= -1e-12)
     # Sod at t = 0.2: the contact has moved to x = 0.5 + 0.927 * 0.2 = 0.685
     x = exact["x"]
     assert x.min() == pytest.approx(0.0, abs=1e-9) and x.max() == pytest.approx(1.0, abs=1e-9)
@@ -271,6 +323,11 @@ def test_exact_overlay_for_riemann_decks(sod, sod_ds, steel, steel_ds):
         problem = load_deck(steel[0])
     exact, _ = plot._exact_overlay(steel_ds, problem)(4.0e-4)
     assert np.isnan(exact["p"]).sum() == 1  # the vacuum row
+    # the vacuum has no mass: both of its borders (and the gap row) at the interface's r
+    gap = int(np.flatnonzero(np.isnan(exact["p"]))[0])
+    r_iface = plot.r_nodes(steel_ds)[25]
+    assert exact["r"][gap - 1 : gap + 2] == pytest.approx([r_iface] * 3, rel=1e-4)
+    assert exact["r"][-1] == pytest.approx(plot.r_nodes(steel_ds)[-1], rel=1e-4)
 
 
 def test_run_plots_with_vacuum(steel, tmp_path):
@@ -337,3 +394,220 @@ def test_plot_cli_sweep_result(tmp_path):
             plot.plot_cli(_args(path))
     else:  # pragma: no cover - depends on emuscl.sweep
         pytest.skip("emuscl.sweep exists: its own tests cover plot_sweep")
+
+
+# --------------------------------------------------------------------------------------
+# the mass coordinate r, xlim, the automatic choice
+# --------------------------------------------------------------------------------------
+
+
+def _note(ax) -> str:
+    return " ".join(t.get_text() for t in ax.texts)
+
+
+def test_r_nodes(explosion_ds, steel_ds):
+    nodes = plot.r_nodes(explosion_ds)
+    r, dr = explosion_ds["r"].values, explosion_ds["dr"].values
+    assert nodes.size == r.size + 1
+    assert nodes[0] == pytest.approx(r[0] - 0.5 * dr[0]) and nodes[0] == pytest.approx(0.0)
+    assert np.diff(nodes) == pytest.approx(dr)
+    assert nodes[-1] == pytest.approx(2726.125)
+    interfaces = plot._interface_nodes(explosion_ds["layer"].values)
+    assert nodes[interfaces] == pytest.approx([160.0, 1720.0, 2720.0])
+    # steel problem I, rho_ref = 1: r is the areal mass
+    assert plot.r_nodes(steel_ds)[-1] == pytest.approx(5.0 * (8046.8309 + 7755.74), rel=1e-3)
+    with pytest.raises(ValueError, match="r and dr"):
+        plot.r_nodes({"x": np.zeros(3)})
+
+
+def _spans(x0: float, x1: float, with_r=True) -> dict:
+    ds = {"time": np.array([0.0, 1.0]),
+          "x_minus": np.array([[0.0, 0.5, 1.0], [0.0, 0.5, x1]]) * x0,
+          "x_plus": np.array([[0.0, 0.5, 1.0], [0.0, 0.5, x1]]) * x0}
+    if with_r:
+        ds.update(r=np.array([0.5, 1.5]), dr=np.array([1.0, 1.0]))
+    return ds
+
+
+def test_auto_coordinate_rule(explosion_ds, sod_ds, steel_ds):
+    # r when the x span of the last frame exceeds 4 times that of the first
+    assert plot.auto_coordinate(_spans(2.0, 4.0)) == "x"  # exactly 4: not more
+    assert plot.auto_coordinate(_spans(2.0, 4.01)) == "r"
+    assert plot.auto_coordinate(_spans(2.0, 4.01, with_r=False)) == "x"  # no r in the file
+    one = _spans(1.0, 9.0)
+    one.update(time=one["time"][:1], x_minus=one["x_minus"][:1], x_plus=one["x_plus"][:1])
+    assert plot.auto_coordinate(one) == "x"
+    assert plot.auto_coordinate(explosion_ds) == "r"
+    assert plot.auto_coordinate(sod_ds) == plot.auto_coordinate(steel_ds) == "x"
+
+
+def test_profiles_r(explosion_ds, tmp_path):
+    fig = plot.profiles(explosion_ds, coordinate="r")
+    a = fig.axes[-1]
+    assert a.get_xlabel() == "r (m)"
+    assert "mass coordinate, ρ_ref = 1 kg/m³" in _note(a)
+    # the cells at their r, in every panel
+    r = explosion_ds["r"].values
+    cells = [ln for ln in fig.axes[0].get_lines() if ln.get_label().startswith("E-MUSCL")]
+    assert np.allclose(cells[0].get_xdata(), r)
+    # interfaces at node r, vacuums as bands of fixed width centred on their node's r
+    nodes = plot.r_nodes(explosion_ds)
+    vlines = {round(float(ln.get_xdata()[0]), 6) for ln in fig.axes[0].get_lines()
+              if ln.get_label() == "material interface"}
+    assert vlines == {160.0, 1720.0, 2720.0}
+    bands = [p for p in fig.axes[0].patches if p.get_hatch()]
+    open_nodes = np.flatnonzero(explosion_ds["vacuum"].values[-1])
+    assert len(bands) == open_nodes.size > 5
+    widths = [p.get_path().get_extents(p.get_transform() - fig.axes[0].transData).width
+              for p in bands]
+    assert np.allclose(widths, widths[0])
+    centres = sorted(p.get_path().get_extents(p.get_transform() - fig.axes[0].transData)
+                     .x0 + 0.5 * widths[0] for p in bands)
+    assert np.allclose(centres, nodes[open_nodes])
+    assert any("vacuum" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
+    _check_figure(fig, tmp_path / "pr.png")
+
+
+def test_profiles_r_exact(steel, steel_ds, tmp_path):
+    from emuscl.deck import load_deck
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", InputWarning)
+        problem = load_deck(steel[0])
+    exact, _ = plot._exact_overlay(steel_ds, problem)(4.0e-4)
+    k = int(np.argmin(np.abs(steel_ds["time"].values - 4.0e-4)))
+    fig = plot.profiles(steel_ds, k, exact=exact, coordinate="r")
+    assert any(ln.get_label() == "exact" for ln in fig.axes[0].get_lines())
+    _check_figure(fig, tmp_path / "pre.png")
+    # an exact mapping without r: left out against r, with a note in the title
+    no_r = {key: v for key, v in exact.items() if key != "r"}
+    fig = plot.profiles(steel_ds, k, exact=no_r, coordinate="r")
+    assert not any(ln.get_label() == "exact" for ln in fig.axes[0].get_lines())
+    assert "exact omitted: it has no r" in fig.get_suptitle()
+    _check_figure(fig, tmp_path / "pre0.png")
+    fig = plot.profiles(steel_ds, k, exact=no_r)  # against x it is drawn
+    assert any(ln.get_label() == "exact" for ln in fig.axes[0].get_lines())
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+def test_profiles_xlim_and_bad_arguments(explosion_ds, sod_ds, tmp_path):
+    fig = plot.profiles(explosion_ds, coordinate="x", xlim=(0.5, 3.0))
+    a = fig.axes[0]
+    assert a.get_xlim() == pytest.approx((0.5, 3.0))
+    xs = [ln.get_xdata() for ln in a.get_lines() if ln.get_label().startswith("E-MUSCL")][0]
+    assert xs.size and np.all((xs >= 0.5) & (xs <= 3.0))
+    # the value axes fit the cells in the range: u there is > -1000 m/s (the products
+    # far outside reach -1e4 m/s)
+    assert fig.axes[1].get_ylim()[0] > -1000.0
+    _check_figure(fig, tmp_path / "pxlim.png")
+    fig = plot.profiles(explosion_ds, coordinate="r", xlim=(1500.0, 2000.0))
+    assert fig.axes[-1].get_xlim() == pytest.approx((1500.0, 2000.0))
+    _check_figure(fig, tmp_path / "prlim.png")
+    with pytest.raises(ValueError, match="coordinate"):
+        plot.profiles(sod_ds, coordinate="m")
+    for bad in ((1.0, 0.0), (0.0, np.inf), (1.0,), "ab"):
+        with pytest.raises(ValueError, match="xlim"):
+            plot.profiles(sod_ds, xlim=bad)
+
+
+def test_xt_diagram_r(explosion_ds, tmp_path):
+    fig = plot.xt_diagram(explosion_ds, coordinate="r")
+    a = fig.axes[0]
+    assert a.get_xlabel() == "r (m)" and "ρ_ref = 1 kg/m³" in _note(a)
+    assert "r-t plane" in fig.get_suptitle()
+    nodes = plot.r_nodes(explosion_ds)
+    lo, hi = a.get_xlim()
+    assert lo == pytest.approx(nodes[0]) and hi == pytest.approx(nodes[-1])
+    # the vacuums: hatched quads of one fixed width, centred on their node's r
+    from matplotlib.collections import PolyCollection
+
+    polys = [c for c in a.collections if isinstance(c, PolyCollection) and c.get_hatch()]
+    assert len(polys) == 1
+    quads = [pth.vertices for pth in polys[0].get_paths()]
+    vac = explosion_ds["vacuum"].values
+    assert len(quads) == int((vac != 0).sum())
+    widths = [q[:, 0].max() - q[:, 0].min() for q in quads]
+    assert np.allclose(widths, plot.VACUUM_R_WIDTH * (nodes[-1] - nodes[0]))
+    centres = {round(0.5 * (q[:, 0].max() + q[:, 0].min()), 6) for q in quads}
+    assert centres <= {round(v, 6) for v in nodes[np.flatnonzero(vac.any(axis=0))]}
+    # the legend sits above the plane
+    leg = a.get_legend()
+    fig.canvas.draw()
+    assert leg.get_window_extent().y0 >= a.get_window_extent().y1 - 1.0
+    _check_figure(fig, tmp_path / "xtr.png")
+    fig = plot.xt_diagram(explosion_ds, coordinate="x", xlim=(0.5, 3.0))
+    assert fig.axes[0].get_xlim() == pytest.approx((0.5, 3.0))
+    _check_figure(fig, tmp_path / "xtxlim.png")
+
+
+def test_zones_r(explosion_ds, tmp_path):
+    fig = plot.zones(explosion_ds, coordinate="r")
+    a = fig.axes[0]
+    assert a.get_xlabel() == "r (m)" and a.get_ylabel() == "t (ms)"
+    assert "mass coordinate" in _note(a)
+    from matplotlib.collections import LineCollection
+
+    nodes = {round(v, 6) for v in plot.r_nodes(explosion_ds)}
+    segs = [s for c in a.collections if isinstance(c, LineCollection) for s in c.get_segments()]
+    assert len(segs) == len(plot.vacuum_intervals(explosion_ds))
+    for seg in segs:  # a node keeps its r: every opening is a vertical stripe
+        assert np.ptp(seg[:, 0]) == 0.0 and round(float(seg[0, 0]), 6) in nodes
+    labels = [t.get_text() for t in a.get_legend().get_texts()]
+    assert labels[0].startswith("spall (solid)") and labels[1].startswith("cavitation")
+    fig.canvas.draw()  # the legend does not cover the zones
+    assert a.get_legend().get_window_extent().y0 >= a.get_window_extent().y1 - 1.0
+    _check_figure(fig, tmp_path / "zr.png")
+    fig = plot.zones(explosion_ds, xlim=(0.5, 3.0))
+    assert fig.axes[0].get_xlabel() == "x (m)"
+    assert fig.axes[0].get_xlim() == pytest.approx((0.5, 3.0))
+    _check_figure(fig, tmp_path / "zxlim.png")
+
+
+def test_zone_styles_distinct_in_greyscale():
+    from matplotlib.colors import to_rgb
+
+    def grey(c):
+        r, g, b = to_rgb(c)
+        return 0.299 * r + 0.587 * g + 0.114 * b
+
+    levels = sorted(grey(plot.ZONE_STYLES[k]["color"])
+                    for k in (plot.SPALL, plot.CAVITATION, plot.INTERFACE))
+    assert min(np.diff(levels)) > 0.15
+
+
+def test_run_plots_auto_r(explosion, explosion_ds, tmp_path):
+    files = plot.run_plots(explosion_ds, None, tmp_path / "auto")
+    names = {f.name for f in files}
+    assert {"profiles_t0.000e+00s.png", "profiles_t5.000e-04s.png", "profiles_t1.000e-03s.png",
+            "profiles_t1.000e-03s_x.png", "xt.png", "scs.png", "zones.png"} == names
+    for f in files:
+        assert f.read_bytes()[:8] == PNG_MAGIC
+    # an explicit coordinate: no extra x file
+    names = {f.name for f in plot.run_plots(explosion[1], None, tmp_path / "x",
+                                            coordinate="x")}
+    assert "profiles_t1.000e-03s_x.png" not in names and "zones.png" in names
+    with pytest.raises(ValueError, match="coordinate"):
+        plot.run_plots(explosion_ds, None, tmp_path / "bad", coordinate="y")
+
+
+def test_plot_cli_coordinate(explosion, sod, tmp_path, capsys):
+    from emuscl import cli
+
+    out = tmp_path / "auto"
+    assert cli.main(["plot", str(explosion[1]), "--kind", "profiles", "-o", str(out)]) == 0
+    assert (out / "profiles_t1.000e-03s_x.png").is_file()
+    capsys.readouterr()
+    out = tmp_path / "r"
+    assert cli.main(["plot", str(explosion[1]), "--kind", "zones", "--coordinate", "r",
+                     "-o", str(out)]) == 0
+    assert capsys.readouterr().out.split() == [str(out / "zones.png")]
+    out = tmp_path / "x"
+    assert cli.main(["plot", str(explosion[1]), "--kind", "profiles", "--coordinate", "x",
+                     "-o", str(out)]) == 0
+    assert not (out / "profiles_t1.000e-03s_x.png").exists()
+    assert cli.main(["plot", str(sod[1]), "--coordinate", "q"]) == 2
+    assert "invalid choice" in capsys.readouterr().err
+    args = cli.build_parser().parse_args(["plot", str(sod[1])])
+    assert args.coordinate is None

@@ -136,6 +136,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "histories or spall/cavitation zones from a run's output.")
     p.add_argument("result", metavar="OUT.nc", help="output of 'emuscl run'")
     p.add_argument("--kind", choices=PLOT_KINDS, help="one kind of plot (default: all)")
+    p.add_argument("--coordinate", choices=("x", "r"), default=None,
+                   help="horizontal coordinate of profiles, xt and zones: x, or r the "
+                   "mass coordinate (default: automatic, r when the x span grows more "
+                   "than 4-fold)")
     p.add_argument("-o", "--output", metavar="DIR", help="directory for the plots")
 
     p = sub.add_parser("verify", help="verification report against exact solutions",

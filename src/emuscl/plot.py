@@ -16,6 +16,13 @@ variables) and returns :class:`matplotlib.figure.Figure` objects:
 * :func:`zones` -- the spall/cavitation map in the x-t plane (Fig. 10e) from the events.
 * :func:`run_plots` -- all of the above that apply, written as PNG files
   (``emuscl run --plots DIR``); :func:`plot_cli` -- ``emuscl plot OUT.nc``.
+
+:func:`profiles`, :func:`xt_diagram` and :func:`zones` take ``coordinate="x"`` (position)
+or ``"r"``: the paper's mass coordinate ``r = (1 / rho_ref) * integral of rho dx`` (the
+run file's ``r`` / ``dr`` per cell, node r from :func:`r_nodes`; a vacuum has no mass and
+is drawn as a band of fixed width at its node's r), and ``xlim=(a, b)``. :func:`run_plots`
+picks the coordinate by :func:`auto_coordinate` (r when the x span grows more than 4-fold,
+e.g. detonation products flying out into a vacuum boundary).
 * :func:`exact_riemann_profiles` -- the exact solution of ``emuscl riemann --plot``.
 
 Style: one rcParams dictionary (:data:`STYLE`) applied by the context manager
@@ -66,6 +73,8 @@ __all__ = [
     "exact_from_solution",
     "vacuum_intervals",
     "node_kinds",
+    "r_nodes",
+    "auto_coordinate",
     "save",
 ]
 
@@ -135,6 +144,8 @@ _CELL_MARKER = dict(ls="none", marker="o", mfc="none", mec="black", ms=3.2, mew=
 _EXACT_LINE = dict(color="0.35", lw=1.1, ls="-")
 _INTERFACE_LINE = dict(color="black", lw=0.8, ls=(0, (1, 1.6)))
 _VACUUM_PATCH = dict(facecolor="0.88", edgecolor="0.45", hatch="////", lw=0.0)
+_VACUUM_R_PATCH = dict(facecolor="0.82", edgecolor="0.6", hatch="||||", lw=0.0)
+_VACUUM_R_LINE = dict(color="0.45", lw=0.5)
 
 _VAR_INFO = {
     # name: (symbol, unit, prefixed?)
@@ -144,9 +155,17 @@ _VAR_INFO = {
     "tau": ("τ", "Pa", True),
     "e": ("e", "J/kg", True),
     "x": ("x", "m", True),
+    "r": ("r", "m", True),
     "t": ("t", "s", True),
     "scs": ("SCS", "m", True),
 }
+#: The horizontal coordinates of :func:`profiles`, :func:`xt_diagram` and :func:`zones`.
+COORDINATES = ("x", "r")
+#: Width of a vacuum drawn against r (a vacuum has no mass), as a fraction of the axis.
+VACUUM_R_WIDTH = 0.004
+#: :func:`auto_coordinate` picks r when the x span grows by more than this factor.
+AUTO_R_RATIO = 4.0
+
 _PREFIXES_UP = ((1e9, "G"), (1e6, "M"), (1e3, "k"), (1.0, ""))
 _PREFIXES_DOWN = ((1.0, ""), (1e-3, "m"), (1e-6, "µ"), (1e-9, "n"))
 
@@ -364,23 +383,155 @@ def _new_figure(plt, n_rows: int, height: float, sharex=True):
 
 
 # --------------------------------------------------------------------------------------
+# the horizontal coordinate: x or the mass coordinate r
+# --------------------------------------------------------------------------------------
+
+
+def _check_coordinate(coordinate) -> str:
+    if coordinate not in COORDINATES:
+        raise ValueError(f"coordinate must be 'x' or 'r' (got {coordinate!r})")
+    return coordinate
+
+
+def _check_xlim(xlim):
+    """None or (a, b) with a < b, both finite (in m of the coordinate)."""
+    if xlim is None:
+        return None
+    try:
+        a, b = (float(v) for v in xlim)
+    except (TypeError, ValueError):
+        raise ValueError(f"xlim must be a pair (a, b) of numbers (got {xlim!r})") from None
+    if not (math.isfinite(a) and math.isfinite(b) and a < b):
+        raise ValueError(f"xlim must be finite with a < b (got {xlim!r})")
+    return a, b
+
+
+def r_nodes(ds) -> np.ndarray:
+    """The mass coordinate r (m) of every node: the cumulative cell edges,
+    ``r_node[0] = r[0] - dr[0] / 2``, then ``+ dr`` per cell (``r``, ``dr`` of the run
+    file; r = (1 / rho_ref) * integral of rho dx, fixed in time: the mesh is Lagrangian).
+    An open vacuum has no mass: both of its borders sit at its node's r."""
+    if not (_has(ds, "r") and _has(ds, "dr")):
+        raise ValueError("coordinate 'r' needs the run's r and dr (cell) variables")
+    r = np.asarray(_values(ds, "r"), dtype=float).ravel()
+    dr = np.asarray(_values(ds, "dr"), dtype=float).ravel()
+    if r.size == 0 or r.shape != dr.shape:
+        raise ValueError(f"r and dr: expected two equal non-empty arrays "
+                         f"(got {r.shape}, {dr.shape})")
+    nodes = np.empty(r.size + 1)
+    nodes[0] = r[0] - 0.5 * dr[0]
+    nodes[1:] = nodes[0] + np.cumsum(dr)
+    return nodes
+
+
+def _ref_density(ds):
+    attrs = getattr(ds, "attrs", None) or {}
+    try:
+        value = float(attrs["ref_density"])
+    except (KeyError, TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) and value > 0.0 else None
+
+
+def _coordinate_note(ds) -> str:
+    rho_ref = _ref_density(ds)
+    return ("mass coordinate" if rho_ref is None
+            else f"mass coordinate, ρ_ref = {rho_ref:g} kg/m³")
+
+
+def _coordinate_label(a, ds, coordinate: str, unit: str) -> None:
+    """``x (unit)`` or ``r (unit)`` on the x axis; for r a note (the mass coordinate and
+    rho_ref) at the right end of the label's line."""
+    a.set_xlabel(_label(coordinate, unit))
+    if coordinate == "r":
+        a.annotate(_coordinate_note(ds), xy=(1.0, 0.5),
+                   xycoords=("axes fraction", a.xaxis.label), ha="right", va="center",
+                   fontsize=7.5, color="0.25")
+
+
+def _node_span(xm: np.ndarray, xp: np.ndarray) -> float:
+    both = np.concatenate([np.ravel(xm), np.ravel(xp)])
+    both = both[np.isfinite(both)]
+    return float(both.max() - both.min()) if both.size else 0.0
+
+
+def auto_coordinate(ds) -> str:
+    """The coordinate :func:`run_plots` uses: ``"r"`` when the x span of the last frame
+    (the extent of all nodes, vacuums included) exceeds :data:`AUTO_R_RATIO` (4) times
+    the x span of the first frame -- e.g. detonation products expanding into a vacuum
+    boundary, which squeeze everything else against one edge -- and the run file has
+    ``r`` and ``dr``; otherwise ``"x"``."""
+    if not (_has(ds, "r") and _has(ds, "dr")):
+        return "x"
+    times = _times(ds)
+    if times.size < 2:
+        return "x"
+    order = np.argsort(times, kind="stable")
+    first, last = int(order[0]), int(order[-1])
+    xp_name = "x_plus" if _has(ds, "x_plus") else "x_minus"
+    span0 = _node_span(_row(ds, "x_minus", first), _row(ds, xp_name, first))
+    span1 = _node_span(_row(ds, "x_minus", last), _row(ds, xp_name, last))
+    return "r" if span0 > 0.0 and span1 > AUTO_R_RATIO * span0 else "x"
+
+
+def _positions(ds, k: int, coordinate: str):
+    """(cell centres, node x_minus, node x_plus) of frame k in the coordinate."""
+    if coordinate == "r":
+        nodes = r_nodes(ds)
+        return np.asarray(_values(ds, "r"), dtype=float).ravel(), nodes, nodes
+    return (_row(ds, "x", k).astype(float), _row(ds, "x_minus", k).astype(float),
+            _row(ds, "x_plus", k).astype(float))
+
+
+def _visible(values, lim, pad: int = 0) -> np.ndarray:
+    """Mask of the entries of the sorted-ish ``values`` inside ``lim`` (all without lim),
+    widened by ``pad`` neighbours on each side (so lines run to the axis edges)."""
+    values = np.asarray(values, dtype=float)
+    if lim is None:
+        return np.ones(values.shape, dtype=bool)
+    mask = (values >= lim[0]) & (values <= lim[1])
+    if pad and mask.any():
+        idx = np.flatnonzero(mask)
+        lo, hi = max(idx[0] - pad, 0), min(idx[-1] + pad, values.size - 1)
+        mask[lo:hi + 1] = True
+    return mask
+
+
+# --------------------------------------------------------------------------------------
 # profiles
 # --------------------------------------------------------------------------------------
 
 
-def _shade_vacuums(ax, xm, xp, vac, factor, span):
-    """Hatch open vacuums; ones too narrow to see get a heavy grey line."""
+def _shade_vacuums(ax, xm, xp, vac, factor, span, fixed_width=None):
+    """Hatch open vacuums; ones too narrow to see get a heavy grey line.
+
+    ``fixed_width`` (axis units): draw every vacuum as a band of that width centred on
+    its node (the r coordinate, where a vacuum has no extent), with a grey centre line.
+    """
     drawn = False
     for i in np.flatnonzero(np.asarray(vac) != 0):
         a, b = xm[i] / factor, xp[i] / factor
         if not (np.isfinite(a) and np.isfinite(b)) or b < a:
             continue
-        if b - a < 2e-3 * span:
+        if fixed_width is not None:
+            mid = 0.5 * (a + b)
+            ax.axvspan(mid - 0.5 * fixed_width, mid + 0.5 * fixed_width, zorder=0.5,
+                       **_VACUUM_R_PATCH)
+            ax.axvline(mid, zorder=0.6, **_VACUUM_R_LINE)
+        elif b - a < 2e-3 * span:
             ax.axvline(0.5 * (a + b), color="0.55", lw=2.2, alpha=0.7, zorder=0.5)
         else:
             ax.axvspan(a, b, zorder=0.5, **_VACUUM_PATCH)
         drawn = True
     return drawn
+
+
+def _vacuum_handle(coordinate: str):
+    from matplotlib.patches import Patch
+
+    if coordinate == "r":
+        return Patch(label="vacuum (at its node's r)", **_VACUUM_R_PATCH)
+    return Patch(label="vacuum", **_VACUUM_PATCH)
 
 
 def _interface_positions(xm, xp, nodes) -> list[float]:
@@ -392,32 +543,51 @@ def _interface_positions(xm, xp, nodes) -> list[float]:
     return pos
 
 
-def profiles(ds, frame=None, *, time=None, exact=None, ax=None, title=None):
-    """rho, u, p (and tau if any cell is solid) against x at one frame.
+def profiles(ds, frame=None, *, time=None, exact=None, ax=None, title=None,
+             coordinate="x", xlim=None):
+    """rho, u, p (and tau if any cell is solid) against x (or r) at one frame.
 
     ``frame``: a frame index (default the last; negative counts from the end) or a float
     time (the nearest frame is drawn, as with ``time=``). ``exact``: an optional mapping
-    with arrays ``x``, ``rho``, ``u``, ``p`` (optional ``tau``; NaN rows break the line,
-    as :meth:`emuscl.riemann.solution.RiemannSolution.eulerian` leaves in a vacuum) drawn
-    as solid lines under the cells (circles), as in the paper's Figs. 2-4. ``ax``: an
-    optional sequence of 3 (4 with tau) Axes to draw into. Material interfaces are dotted
-    vertical lines, open vacuums hatched. Returns the Figure.
+    with arrays ``x``, ``rho``, ``u``, ``p`` (optional ``tau`` and ``r``; NaN rows break
+    the line, as :meth:`emuscl.riemann.solution.RiemannSolution.eulerian` leaves in a
+    vacuum) drawn as solid lines under the cells (circles), as in the paper's Figs. 2-4.
+    ``ax``: an optional sequence of 3 (4 with tau) Axes to draw into. Material interfaces
+    are dotted vertical lines, open vacuums hatched.
+
+    ``coordinate``: ``"x"`` (position, default) or ``"r"``, the mass coordinate of the
+    paper (``r = (1 / rho_ref) * integral of rho dx``, the run file's ``r`` per cell;
+    label ``r (m)`` with a note giving rho_ref). Against r the cells sit at their fixed r,
+    interfaces at their node's r (:func:`r_nodes`), and an open vacuum -- which has no
+    mass -- is a hatched band of fixed width (:data:`VACUUM_R_WIDTH` of the axis)
+    centred on its node. The exact solution is drawn against r only if ``exact`` has an
+    ``r`` array (otherwise it is left out and the title says so). ``xlim``: ``(a, b)``
+    in m of the coordinate: only that range is drawn (the value axes fit the cells in
+    it). Returns the Figure.
     """
+    coordinate = _check_coordinate(coordinate)
+    lim = _check_xlim(xlim)
     k = _frame_index(ds, frame, time)
     t = float(_times(ds)[k])
     phase = np.asarray(_values(ds, "phase"))
     names = ["rho", "u", "p"]
     if np.any(phase == SOLID) and _has(ds, "tau"):
         names.append("tau")
-    cells = {name: _row(ds, name, k).astype(float) for name in ["x"] + names}
-    xm = _row(ds, "x_minus", k).astype(float)
-    xp = _row(ds, "x_plus", k).astype(float)
+    cells = {name: _row(ds, name, k).astype(float) for name in names}
+    pos, xm, xp = _positions(ds, k, coordinate)
     vac = _row(ds, "vacuum", k) if _has(ds, "vacuum") else np.zeros(xm.size, np.int8)
     interfaces = _interface_nodes(_values(ds, "layer"))
+    note = ""
     if exact is not None:
         missing = [key for key in ("x", "rho", "u", "p") if key not in exact]
         if missing:
             raise ValueError(f"exact: missing arrays {missing} (needs x, rho, u, p)")
+        if coordinate == "r" and "r" not in exact:
+            exact, note = None, "exact omitted: it has no r (mass coordinate)"
+    if exact is not None:
+        ex_pos = np.asarray(exact[coordinate], dtype=float)
+        ex_sel = _visible(ex_pos, lim, pad=1)
+    sel = _visible(pos, lim)
 
     with plot_style() as plt:
         if ax is None:
@@ -429,58 +599,80 @@ def profiles(ds, frame=None, *, time=None, exact=None, ax=None, title=None):
                                  f"got {len(axes)}")
             axes = axes[: len(names)]
             fig = axes[0].figure
-        x_all = np.concatenate([cells["x"], xm, xp])
+        if lim is None:
+            x_all = np.concatenate([pos, xm, xp])
+        else:
+            x_all = np.concatenate([pos[sel], lim])
         xf, xunit = _scale(x_all, "m")
         finite = x_all[np.isfinite(x_all)]
         span = float(np.ptp(finite)) / xf if finite.size else 1.0
-        n_cells = cells["x"].size
+        band = VACUUM_R_WIDTH * span if coordinate == "r" else None
+        n_cells = int(sel.sum())
         cell_style = dict(_CELL_MARKER)
         if n_cells > 600:  # circles would merge into a band: a thin line with dots
             cell_style.update(ls="-", lw=0.6, color="black", marker=".", ms=1.5, mfc="black")
         handles = {}
         for a, name in zip(axes, names):
             symbol, unit, prefixed = _VAR_INFO[name]
-            series = [cells[name]]
+            series = [cells[name][sel]]
             if exact is not None and name in exact:
-                series.append(np.asarray(exact[name], dtype=float))
+                series.append(np.asarray(exact[name], dtype=float)[ex_sel])
             vf, vunit = _scale(np.concatenate(series), unit, prefixed)
             if exact is not None and name in exact:
-                (h,) = a.plot(np.asarray(exact["x"], dtype=float) / xf,
-                              np.asarray(exact[name], dtype=float) / vf, zorder=2,
+                (h,) = a.plot(ex_pos[ex_sel] / xf,
+                              np.asarray(exact[name], dtype=float)[ex_sel] / vf, zorder=2,
                               label="exact", **_EXACT_LINE)
                 handles.setdefault("exact", h)
-            (h,) = a.plot(cells["x"] / xf, cells[name] / vf, zorder=3,
+            (h,) = a.plot(pos[sel] / xf, cells[name][sel] / vf, zorder=3,
                           label="E-MUSCL (cell averages)", **cell_style)
             handles.setdefault("cells", h)
             for xi in _interface_positions(xm, xp, interfaces):
                 h = a.axvline(xi / xf, zorder=1, label="material interface", **_INTERFACE_LINE)
                 handles.setdefault("interface", h)
-            if _shade_vacuums(a, xm, xp, vac, xf, span):
-                from matplotlib.patches import Patch
-
-                handles.setdefault("vacuum", Patch(label="vacuum", **_VACUUM_PATCH))
+            if _shade_vacuums(a, xm, xp, vac, xf, span, fixed_width=band):
+                handles.setdefault("vacuum", _vacuum_handle(coordinate))
             a.set_ylabel(_label(name, vunit))
-        axes[-1].set_xlabel(_label("x", xunit))
+        if lim is not None:
+            axes[-1].set_xlim(lim[0] / xf, lim[1] / xf)
+        elif coordinate == "r":
+            margin = 0.01 * (xm[-1] - xm[0])
+            axes[-1].set_xlim((xm[0] - margin) / xf, (xm[-1] + margin) / xf)
+        _coordinate_label(axes[-1], ds, coordinate, xunit)
         order = [handles[key] for key in ("cells", "exact", "interface", "vacuum")
                  if key in handles]
         axes[0].legend(handles=order, loc="lower left", bbox_to_anchor=(0.0, 1.0),
                        ncols=len(order), borderaxespad=0.2)
         heading = _title(ds) if title is None else title
+        if note:
+            heading = f"{heading}; {note}" if heading else note
         text = f"t = {_fmt_time(t)}" + (f"  (frame {k})" if ax is None else "")
         if ax is None:
             fig.suptitle(f"{heading}\n{text}" if heading else text)
         else:
-            axes[0].set_title(text)
+            axes[0].set_title(f"{text}; {note}" if note else text)
     return fig
 
 
 def exact_from_solution(solution, t: float, x0: float = 0.0, extent_left=None,
-                           extent_right=None) -> dict:
-    """The ``exact`` mapping of :func:`profiles` from a RiemannSolution at time t."""
+                           extent_right=None, *, r0=None, rho_ref=None) -> dict:
+    """The ``exact`` mapping of :func:`profiles` from a RiemannSolution at time t.
+
+    With ``r0`` (the mass coordinate of the left end of the sampled material, m) and
+    ``rho_ref`` (kg/m³) the mapping also has ``r``: ``r0 + (1 / rho_ref) * integral of rho
+    dx`` along the samples (trapezoids; a jump is two samples at one x and adds nothing, a
+    vacuum row adds nothing), for profiles against the mass coordinate.
+    """
     x, rho, u, p = solution.eulerian(t, x0=x0, extent_left=extent_left,
                                      extent_right=extent_right)
-    return {"x": np.asarray(x), "rho": np.asarray(rho), "u": np.asarray(u),
-            "p": np.asarray(p)}
+    out = {"x": np.asarray(x), "rho": np.asarray(rho), "u": np.asarray(u),
+           "p": np.asarray(p)}
+    if r0 is not None and rho_ref is not None and out["x"].size:
+        xs, rs = np.asarray(out["x"], dtype=float), np.asarray(out["rho"], dtype=float)
+        ok = np.isfinite(rs[1:]) & np.isfinite(rs[:-1])
+        dm = np.where(ok, 0.5 * (np.where(ok, rs[1:], 0.0) + np.where(ok, rs[:-1], 0.0))
+                      * np.diff(xs), 0.0)
+        out["r"] = float(r0) + np.concatenate([[0.0], np.cumsum(dm)]) / float(rho_ref)
+    return out
 
 
 def exact_riemann_profiles(solution, t: float, path, *, title: str = "", x0: float = 0.0,
@@ -539,7 +731,8 @@ def _frame_arrays(src, variable: str):
     return times[order], xm[order], xp[order], vac[order], vals[order]
 
 
-def xt_diagram(ds, variable: str = "p", *, history=None, title=None):
+def xt_diagram(ds, variable: str = "p", *, history=None, title=None, coordinate="x",
+               xlim=None):
     """A wave diagram: ``variable`` (p, rho, u, e or tau) coloured in the (x, t) plane.
 
     x runs horizontally and t upwards, as in the paper. The picture is built from the
@@ -553,9 +746,18 @@ def xt_diagram(ds, variable: str = "p", *, history=None, title=None):
     (time, node) / (time, cell)), e.g. the Dataset of a rerun with more frames, or a
     mapping of numpy arrays. Material interfaces are black lines (node trajectories),
     open vacuums white with hatching.
+
+    ``coordinate="r"``: the (r, t) plane instead, r the mass coordinate (see
+    :func:`profiles`; the cells of ``ds``, fixed in r): the cells are columns, the
+    material interfaces vertical lines at their node's r, and an open vacuum (no mass) a
+    hatched white band of fixed width (:data:`VACUUM_R_WIDTH` of the axis) centred on its
+    node for the frames it is open in. ``xlim=(a, b)`` (m of the coordinate) limits the
+    horizontal range; the colour scale then fits the cells in it.
     """
     if variable not in ("p", "rho", "u", "e", "tau"):
         raise ValueError(f"variable must be one of p, rho, u, e, tau (got {variable!r})")
+    coordinate = _check_coordinate(coordinate)
+    lim = _check_xlim(xlim)
     src = ds if history is None else history
     times, xm, xp, vac, vals = _frame_arrays(src, variable)
     nt, nn = xm.shape
@@ -564,6 +766,13 @@ def xt_diagram(ds, variable: str = "p", *, history=None, title=None):
     n = nn - 1
     layer = np.asarray(_values(ds, "layer"))
     interfaces = _interface_nodes(layer) if layer.size == n else np.zeros(0, int)
+    if coordinate == "r":
+        nodes = r_nodes(ds)
+        if nodes.size != nn:
+            raise ValueError(f"history: {n} cells, but the run has {nodes.size - 1} "
+                             f"(coordinate 'r' takes r and dr from the run)")
+        xm = np.broadcast_to(nodes, xm.shape)
+        xp = xm
 
     # band boundaries in t and the node positions there (linear in time between frames)
     tb = np.empty(nt + 1)
@@ -582,10 +791,25 @@ def xt_diagram(ds, variable: str = "p", *, history=None, title=None):
     C[:, 1::2] = vals
 
     symbol, unit, prefixed = _VAR_INFO[variable]
-    vf, vunit = _scale(vals, unit, prefixed)
-    xf, xunit = _scale(X, "m")
+    if lim is None:
+        shown = vals
+        xf, xunit = _scale(X, "m")
+    else:  # cells whose column meets [a, b] at some time
+        left, right = X[:, 1:-1:2], X[:, 2::2]
+        meets = (np.nanmax(right, axis=0) >= lim[0]) & (np.nanmin(left, axis=0) <= lim[1])
+        shown = vals[:, meets]
+        xf, xunit = _scale(np.asarray(lim), "m")
+    vf, vunit = _scale(shown, unit, prefixed)
     tf, tunit = _scale(times, "s")
     T = np.repeat(tb[:, None], 2 * nn, axis=1)
+    xs = X[np.isfinite(X)]
+    if lim is not None:
+        x_lo, x_hi = lim[0] / xf, lim[1] / xf
+    elif xs.size:
+        x_lo, x_hi = xs.min() / xf, xs.max() / xf
+    else:
+        x_lo, x_hi = 0.0, 1.0
+    band = VACUUM_R_WIDTH * (x_hi - x_lo)
 
     with plot_style() as plt:
         from matplotlib.collections import PolyCollection
@@ -596,7 +820,7 @@ def xt_diagram(ds, variable: str = "p", *, history=None, title=None):
         a = axes[0]
         a.grid(False)
         a.set_facecolor("white")
-        finite = C[np.isfinite(C)]
+        finite = shown[np.isfinite(shown)]
         mesh = a.pcolormesh(X / xf, T / tf, np.ma.masked_invalid(C / vf), cmap="cividis",
                             shading="flat", rasterized=True,
                             vmin=(finite.min() / vf if finite.size else None),
@@ -607,30 +831,42 @@ def xt_diagram(ds, variable: str = "p", *, history=None, title=None):
         # vacuum quads (gap columns where the frame has the vacuum open)
         kk, ii = np.nonzero(vac != 0)
         if kk.size:
-            polys = [((X[k, 2 * i] / xf, tb[k] / tf), (X[k, 2 * i + 1] / xf, tb[k] / tf),
-                      (X[k + 1, 2 * i + 1] / xf, tb[k + 1] / tf),
-                      (X[k + 1, 2 * i] / xf, tb[k + 1] / tf)) for k, i in zip(kk, ii)]
+            if coordinate == "r":
+                polys = []
+                for k, i in zip(kk, ii):
+                    c = X[k, 2 * i] / xf
+                    polys.append(((c - 0.5 * band, tb[k] / tf), (c + 0.5 * band, tb[k] / tf),
+                                  (c + 0.5 * band, tb[k + 1] / tf),
+                                  (c - 0.5 * band, tb[k + 1] / tf)))
+                label = "vacuum (open in the frame; at its node's r)"
+            else:
+                polys = [((X[k, 2 * i] / xf, tb[k] / tf), (X[k, 2 * i + 1] / xf, tb[k] / tf),
+                          (X[k + 1, 2 * i + 1] / xf, tb[k + 1] / tf),
+                          (X[k + 1, 2 * i] / xf, tb[k + 1] / tf)) for k, i in zip(kk, ii)]
+                label = "vacuum (open in the frame)"
             a.add_collection(PolyCollection(polys, facecolors="white", edgecolors="0.3",
                                             hatch="////", linewidths=0.3, zorder=2))
             handles.append(Patch(facecolor="white", edgecolor="0.3", hatch="////",
-                                 label="vacuum (open in the frame)"))
+                                 label=label))
         for i in interfaces:
+            if coordinate == "r":
+                a.axvline(xm[0, i] / xf, color="black", lw=0.9, zorder=3)
+                continue
             a.plot(xm[:, i] / xf, times / tf, color="black", lw=0.9, zorder=3)
             if np.any(xp[:, i] != xm[:, i]):
                 a.plot(xp[:, i] / xf, times / tf, color="black", lw=0.9, zorder=3)
         if interfaces.size:
             handles.insert(0, Line2D([], [], color="black", lw=0.9, label="material interface"))
-        a.set_xlabel(_label("x", xunit))
+        _coordinate_label(a, ds, coordinate, xunit)
         a.set_ylabel(_label("t", tunit))
         a.set_ylim(times[0] / tf, times[-1] / tf)
-        xs = X[np.isfinite(X)]
-        if xs.size:
-            a.set_xlim(xs.min() / xf, xs.max() / xf)
-        if handles:
-            a.legend(handles=handles, loc="upper left", fontsize=7, frameon=True,
-                     framealpha=0.85)
+        a.set_xlim(x_lo, x_hi)
+        if handles:  # above the plane: a legend inside would hide part of the diagram
+            a.legend(handles=handles, loc="lower left", bbox_to_anchor=(0.0, 1.0),
+                     ncols=len(handles), borderaxespad=0.2, fontsize=7)
         heading = _title(ds) if title is None else title
-        text = f"{symbol} in the x-t plane from {nt} frames" + (
+        plane = "x-t" if coordinate == "x" else "r-t"
+        text = f"{symbol} in the {plane} plane from {nt} frames" + (
             "" if nt >= 10 else " (coarse: add run.frames)")
         fig.suptitle(f"{heading}\n{text}" if heading else text)
     return fig
@@ -730,73 +966,117 @@ def probes(ds, *, title=None):
 # --------------------------------------------------------------------------------------
 
 
-def zones(ds, *, title=None):
-    """The spall/cavitation map in the x-t plane (the paper's Fig. 10e).
+#: Segment and marker styles of :func:`zones` per node kind: distinct in greyscale
+#: (black / mid grey-blue / light grey, grey levels 0, 0.48, 0.7), by width and marker.
+ZONE_STYLES = {SPALL: dict(color="black", marker="^", lw=1.8, mfc="black"),
+               CAVITATION: dict(color="#5b7fb0", marker="o", lw=1.4, mfc="white"),
+               INTERFACE: dict(color="0.7", marker="s", lw=2.4, mfc="0.7"),
+               OTHER: dict(color="0.35", marker="x", lw=1.0, mfc="0.35"),
+               BOUNDARY: dict(color="0.35", marker="x", lw=1.0, mfc="0.35")}
+
+#: Markers at the openings in :func:`zones` only up to this many openings of a kind
+#: (beyond, the markers merge into a smear over the stripes).
+ZONE_MARKERS_MAX = 300
+
+
+def zones(ds, *, title=None, coordinate="x", xlim=None):
+    """The spall/cavitation map in the x-t (or r-t) plane (the paper's Fig. 10e).
 
     Every vacuum opening of the event list is drawn as a segment along its node's path
     from the opening time to the closing time (or the end of the run): x horizontal, t
-    upwards, the node's position (x_minus) interpolated linearly between frames. A marker
-    sits at each opening; spall (solid), cavitation (water) and layer-interface
-    openings differ in colour and marker. Material interfaces are thin grey lines.
+    upwards, the node's position (x_minus) interpolated linearly between frames. With
+    ``coordinate="r"`` (the mass coordinate, see :func:`profiles`) a node stays at its r,
+    so every opening is a vertical segment and the zones read as stripes, as in the
+    paper's figure. A marker sits at each opening (for kinds with at most
+    :data:`ZONE_MARKERS_MAX` openings); spall (solid), cavitation (water) and
+    layer-interface openings differ in grey level, line width and marker. Material
+    interfaces are thin grey lines, the domain ends dashed. ``xlim=(a, b)`` (m of the
+    coordinate) limits the horizontal range.
     """
+    coordinate = _check_coordinate(coordinate)
+    lim = _check_xlim(xlim)
     times = _times(ds)
-    xm_all = np.asarray(_values(ds, "x_minus"), dtype=float)
+    order = np.argsort(times, kind="stable")
+    times = times[order]
+    if coordinate == "r":
+        nodes = r_nodes(ds)
+        xm_all = np.broadcast_to(nodes, (times.size, nodes.size))
+    else:
+        xm_all = np.asarray(_values(ds, "x_minus"), dtype=float)[order]
     kinds = node_kinds(ds)
     intervals = vacuum_intervals(ds)
     interfaces = _interface_nodes(_values(ds, "layer"))
     t_end = _t_last(ds)
-    styles = {SPALL: dict(color="black", marker="^", lw=1.8, mfc="black"),
-              CAVITATION: dict(color="#00204d", marker="o", lw=1.4, mfc="white"),
-              INTERFACE: dict(color="0.5", marker="s", lw=1.4, mfc="0.5"),
-              OTHER: dict(color="0.3", marker="x", lw=1.0, mfc="0.3"),
-              BOUNDARY: dict(color="0.3", marker="x", lw=1.0, mfc="0.3")}
-    xf, xunit = _scale(xm_all, "m")
+    styles = ZONE_STYLES
+    xf, xunit = _scale(xm_all if lim is None else np.asarray(lim), "m")
     tf, tunit = _scale(np.concatenate([times, [t_end]]), "s")
 
     def x_at(node, tt):
+        if coordinate == "r":
+            return np.full(np.shape(tt), nodes[node])
         return np.interp(tt, times, xm_all[:, node])
 
     with plot_style() as plt:
         from matplotlib.collections import LineCollection
+        from matplotlib.lines import Line2D
 
-        fig, axes = _new_figure(plt, 1, 4.5)
+        fig, axes = _new_figure(plt, 1, 4.8)
         a = axes[0]
+        t_lo, t_hi = min(times[0], 0.0), t_end
         for i in interfaces:
-            a.plot(xm_all[:, i] / xf, times / tf, color="0.7", lw=0.8, zorder=1)
+            if coordinate == "r":
+                a.plot([nodes[i] / xf] * 2, [t_lo / tf, t_hi / tf], color="0.6", lw=0.8,
+                       zorder=1)
+            else:
+                a.plot(xm_all[:, i] / xf, times / tf, color="0.6", lw=0.8, zorder=1)
         for edge in (0, xm_all.shape[1] - 1):
-            a.plot(xm_all[:, edge] / xf, times / tf, color="0.7", lw=0.8, ls="--", zorder=1)
+            if coordinate == "r":
+                a.plot([nodes[edge] / xf] * 2, [t_lo / tf, t_hi / tf], color="0.6",
+                       lw=0.8, ls="--", zorder=1)
+            else:
+                a.plot(xm_all[:, edge] / xf, times / tf, color="0.6", lw=0.8, ls="--",
+                       zorder=1)
         by_kind: dict[int, list] = {}
         for node, t0, t1, _still in intervals:
-            inner = times[(times > t0) & (times < t1)]
+            inner = times[(times > t0) & (times < t1)] if coordinate == "x" else []
             tt = np.concatenate([[t0], inner, [t1]])
             seg = np.column_stack([x_at(node, tt) / xf, tt / tf])
             by_kind.setdefault(int(kinds[node]), []).append(seg)
-        for kind in (INTERFACE, CAVITATION, SPALL, OTHER, BOUNDARY):
+        handles, labels = [], []
+        for kind in (SPALL, CAVITATION, INTERFACE, OTHER, BOUNDARY):
             segs = by_kind.get(kind)
             if not segs:
                 continue
             st = styles[kind]
             a.add_collection(LineCollection(segs, colors=st["color"], linewidths=st["lw"],
-                                            zorder=3))
-            starts = np.array([s[0] for s in segs])
-            a.plot(starts[:, 0], starts[:, 1], ls="none", marker=st["marker"], ms=3.5,
-                   mec=st["color"], mfc=st["mfc"], mew=0.8, zorder=4,
-                   label=f"{_KIND_NAMES[kind]}: {len(segs)} opening"
-                         f"{'s' if len(segs) != 1 else ''}")
-        from matplotlib.lines import Line2D
-
-        handles, labels = a.get_legend_handles_labels()
+                                            zorder=3, capstyle="butt"))
+            marked = len(segs) <= ZONE_MARKERS_MAX
+            if marked:
+                starts = np.array([s[0] for s in segs])
+                a.plot(starts[:, 0], starts[:, 1], ls="none", marker=st["marker"], ms=3.5,
+                       mec=st["color"], mfc=st["mfc"], mew=0.8, zorder=4)
+            handles.append(Line2D([], [], color=st["color"], lw=st["lw"],
+                                  marker=st["marker"] if marked else None, ms=3.5,
+                                  mec=st["color"], mfc=st["mfc"], mew=0.8))
+            labels.append(f"{_KIND_NAMES[kind]}: {len(segs)} opening"
+                          f"{'s' if len(segs) != 1 else ''}")
         if interfaces.size:
-            handles.append(Line2D([], [], color="0.7", lw=0.8))
+            handles.append(Line2D([], [], color="0.6", lw=0.8))
             labels.append("material interface")
-        a.set_xlabel(_label("x", xunit))
+        _coordinate_label(a, ds, coordinate, xunit)
         a.set_ylabel(_label("t", tunit))
-        xs = xm_all[np.isfinite(xm_all)]
-        if xs.size:
-            a.set_xlim(xs.min() / xf, xs.max() / xf)
-        a.set_ylim(min(times[0], 0.0) / tf, t_end / tf)
-        if handles:
-            a.legend(handles, labels, loc="upper left", frameon=True, framealpha=0.85)
+        if lim is not None:
+            a.set_xlim(lim[0] / xf, lim[1] / xf)
+        else:
+            xs = xm_all[np.isfinite(xm_all)]
+            if xs.size:
+                lo, hi = xs.min() / xf, xs.max() / xf
+                margin = 0.01 * (hi - lo)
+                a.set_xlim(lo - margin, hi + margin)
+        a.set_ylim(t_lo / tf, t_hi / tf)
+        if handles:  # above the plane, so that no zone hides behind it
+            a.legend(handles, labels, loc="lower left", bbox_to_anchor=(0.0, 1.0),
+                     ncols=min(len(handles), 2), borderaxespad=0.2)
         if not intervals:
             a.text(0.5, 0.5, "no vacuum opened", transform=a.transAxes, ha="center",
                    va="center", color="0.3")
@@ -870,6 +1150,11 @@ def _exact_overlay(ds, problem):
                       RuntimeWarning, stacklevel=3)
         return None
     kinds = (problem.boundary_left.kind, problem.boundary_right.kind)
+    rho_ref = _ref_density(ds)
+    try:
+        r0 = float(r_nodes(ds)[0]) if rho_ref is not None else None
+    except ValueError:
+        r0 = None
 
     def exact_at(t: float):
         if t <= 0.0:
@@ -881,7 +1166,7 @@ def _exact_overlay(ds, problem):
                        if kind != "transmissive" and need > have]
             if reached:
                 return None, f"exact omitted: waves reached the {' and '.join(reached)} end"
-            return exact_from_solution(sol, t, x0, ext_l, ext_r), ""
+            return exact_from_solution(sol, t, x0, ext_l, ext_r, r0=r0, rho_ref=rho_ref), ""
         except Exception as exc:  # pragma: no cover - defensive
             return None, f"exact omitted: {' '.join(str(exc).split())}"
 
@@ -918,34 +1203,42 @@ def _applicable(ds) -> list[str]:
     return kinds
 
 
-def _write_kinds(ds, problem, directory, kinds) -> list[Path]:
+def _write_kinds(ds, problem, directory, kinds, coordinate=None) -> list[Path]:
+    """Write ``kinds``; ``coordinate`` None picks it by :func:`auto_coordinate` and, when
+    that gives r, adds the last frame's profiles against x (``..._x.png``)."""
     directory = _ensure_dir(directory)
+    auto = coordinate is None
+    coordinate = auto_coordinate(ds) if auto else _check_coordinate(coordinate)
     files: list[Path] = []
     if "profiles" in kinds:
         exact_at = _exact_overlay(ds, problem)
         times = _times(ds)
         tags = [_time_tag(float(t)) for t in times]
         duplicate = len(set(tags)) != len(tags)
+        last = int(np.argmax(times)) if times.size else -1
         for k, t in enumerate(times):
             exact, note = (None, "") if exact_at is None else exact_at(float(t))
             heading = _title(ds)
             if note:
                 heading = f"{heading}; {note}" if heading else note
-            fig = profiles(ds, k, exact=exact, title=heading)
-            name = f"profiles_t{tags[k]}" + (f"_{k:04d}" if duplicate else "") + ".png"
-            _write(fig, directory / name, files)
+            stem = f"profiles_t{tags[k]}" + (f"_{k:04d}" if duplicate else "")
+            fig = profiles(ds, k, exact=exact, title=heading, coordinate=coordinate)
+            _write(fig, directory / f"{stem}.png", files)
+            if auto and coordinate == "r" and k == last:
+                fig = profiles(ds, k, exact=exact, title=heading, coordinate="x")
+                _write(fig, directory / f"{stem}_x.png", files)
     if "xt" in kinds:
-        _write(xt_diagram(ds), directory / "xt.png", files)
+        _write(xt_diagram(ds, coordinate=coordinate), directory / "xt.png", files)
     if "scs" in kinds:
         _write(scs(ds), directory / "scs.png", files)
     if "zones" in kinds:
-        _write(zones(ds), directory / "zones.png", files)
+        _write(zones(ds, coordinate=coordinate), directory / "zones.png", files)
     if "probes" in kinds:
         _write(probes(ds), directory / "probes.png", files)
     return files
 
 
-def run_plots(ds, problem, directory) -> list[Path]:
+def run_plots(ds, problem, directory, *, coordinate=None) -> list[Path]:
     """Write the standard plots of a run into ``directory``; returns the files written.
 
     ``profiles_t<time>s.png`` per frame (time in s, scientific, e.g.
@@ -954,13 +1247,23 @@ def run_plots(ds, problem, directory) -> list[Path]:
     ``scs.png`` and ``zones.png`` if a vacuum ever opened, ``probes.png`` if the run has
     probes. ``ds`` is the run Dataset (or the path of a run file); ``problem`` the
     :class:`emuscl.deck.Problem` (or None: no exact overlay).
+
+    The horizontal coordinate of the profiles, ``xt.png`` and ``zones.png``
+    (``coordinate``: ``"x"``, ``"r"`` or None) is by default chosen automatically
+    (:func:`auto_coordinate`): the mass coordinate r when the x span of the last frame
+    (all nodes, vacuums included) exceeds 4 times the x span of the first frame --
+    material expanding into a vacuum boundary, e.g. detonation products flying out tens
+    of metres while the plate and water of interest stay within a few, would squeeze the
+    interesting part against one edge -- and x otherwise. When r is chosen so, the last
+    frame's profiles are *also* written against x, as ``profiles_t<time>s_x.png``. An
+    explicit ``coordinate`` is used for every plot, without the extra file.
     """
     if isinstance(ds, (str, os.PathLike)):
         from .output import open_run
 
         with open_run(ds) as opened:
-            return run_plots(opened, problem, directory)
-    return _write_kinds(ds, problem, directory, _applicable(ds))
+            return run_plots(opened, problem, directory, coordinate=coordinate)
+    return _write_kinds(ds, problem, directory, _applicable(ds), coordinate)
 
 
 def _problem_from_ds(ds, path):
@@ -1011,12 +1314,16 @@ def _sweep_plots(ds, directory) -> list:
 
 
 def plot_cli(args) -> int:
-    """``emuscl plot OUT.nc [--kind profiles|xt|scs|probes|zones] [-o DIR]``; returns 0.
+    """``emuscl plot OUT.nc [--kind profiles|xt|scs|probes|zones] [--coordinate x|r]
+    [-o DIR]``; returns 0.
 
-    ``args``: the namespace of :mod:`emuscl.cli` (``result``, ``kind``, ``output``). The
-    plots go to DIR (default: ``OUT_plots`` next to OUT.nc); without ``--kind`` every
-    kind that applies is written (as :func:`run_plots`; the deck stored in the file gives
-    the exact overlay of a Riemann deck). The file names are printed, one a line. A sweep
+    ``args``: the namespace of :mod:`emuscl.cli` (``result``, ``kind``, ``output``,
+    ``coordinate``). The plots go to DIR (default: ``OUT_plots`` next to OUT.nc); without
+    ``--kind`` every kind that applies is written (as :func:`run_plots`; the deck stored
+    in the file gives the exact overlay of a Riemann deck). ``--coordinate`` (default
+    automatic, as :func:`run_plots`) sets the horizontal coordinate of the profiles, the
+    x-t diagram and the zones map: x or the mass coordinate r. The file names are
+    printed, one a line. A sweep
     result (a ``status`` variable, no ``time`` dimension) goes to
     ``emuscl.sweep.plot_sweep``. A missing or unreadable file, or a kind the run has no
     data for (``probes`` without probes, ``xt`` with one frame), is an InputError.
@@ -1048,8 +1355,13 @@ def plot_cli(args) -> int:
                 if kind == "xt" and "xt" not in applicable:
                     raise InputError(f"{path}: --kind xt: the run has only one frame")
                 kinds = [kind]
+            coordinate = getattr(args, "coordinate", None)
+            if coordinate is not None and coordinate not in COORDINATES:
+                raise InputError(f"--coordinate must be x or r (got {coordinate!r})")
+            if coordinate == "r" and not (_has(ds, "r") and _has(ds, "dr")):
+                raise InputError(f"{path}: --coordinate r: the file has no r and dr")
             problem = _problem_from_ds(ds, path) if "profiles" in kinds else None
-            files = _write_kinds(ds, problem, directory, kinds)
+            files = _write_kinds(ds, problem, directory, kinds, coordinate)
     finally:
         ds.close()
     for f in files:
