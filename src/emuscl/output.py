@@ -35,31 +35,61 @@ schema), which measured about 5x faster than writing through h5netcdf's variable
 Validity at every moment: flush strategy
 -----------------------------------------
 The file is created at ``path`` directly and kept open; every ``write_*`` call ends with
-``h5py.File.flush()`` (``H5Fflush``: every dirty metadata and raw-data block reaches the
-OS), and a process killed with SIGKILL afterwards leaves a file that
-``xarray.open_dataset(path, engine="h5netcdf")`` reads with every flushed frame
-(``tests/test_output.py`` kills a writer subprocess and checks). Note that
-``h5netcdf.File.flush()`` alone does *not* flush the HDF5 file -- a file killed after it is
-unreadable ("bad object header version number"); that was measured, hence the explicit
-h5py flush.
+``h5py.File.flush()`` (``H5Fflush``). A process killed with SIGKILL after a call returned
+leaves a file that plain ``xarray.open_dataset(path, engine="h5netcdf")`` reads with
+everything written so far (``tests/test_output.py`` kills a writer subprocess and checks).
+Note that ``h5netcdf.File.flush()`` alone does *not* flush the HDF5 file: a file killed
+after it was unreadable ("bad object header version number") -- hence the h5py flush.
+
+A kill that lands *inside* a write is different: HDF5 has no journal, and it writes the
+superblock (which holds the end-of-allocation address, EOA) last in a flush, so the
+blocks of the interrupted write can be on disk while the EOA still has its old value;
+reading them then fails with "addr overflow". Measured: writer looping over
+frame + 1000-step batch + event + checkpoint with no pause, 1000 cells, killed at a
+random moment: 2 of 150 and 1 of 100 kills left a file plain xarray could not read
+fully; the damage was always confined to the data of the interrupted call, and in the
+second series :func:`open_run` read all 100 files and ``reopen`` repaired all 100 (in a
+real run writes take a tiny share of the wall time, so the odds per kill are far lower).
+Therefore:
+
+* :func:`open_run` (read-only) checks the tail chunks of every variable along ``time``,
+  ``step`` and ``event`` (allocated and readable) and shows only the intact rows, with a
+  ``RuntimeWarning`` (a reader polling a live file sees the same while a write is in
+  progress). It cannot get past a new *group* whose header lies beyond the old EOA; it
+  then raises :class:`InputError` naming the repair.
+* :func:`repair_run` (used by :meth:`RunWriter.reopen`) restores the EOA from the file
+  size (version-0 superblock: one 8-byte field, no checksum), unlinks root members whose
+  header is unreadable, and if rows or groups are still torn rewrites the file keeping
+  the intact part. Simulated "everything but the superblock reached the disk" for
+  frame / step / event / group writes at several sizes: every case repaired, the
+  interrupted write included.
+* Groups carry ``_emuscl_complete`` (0 while being written, 1 after; three flushes), so a
+  checkpoint torn by a kill is reported as missing by :func:`read_group`, never returned
+  half old, half new.
 
 Alternatives measured (2-core machine, 11 frame variables + 8 step variables, per frame +
 1000-row step batch, ms): n_cells = 1e3 / 1e4 / 1e5 -- keep open + flush 14 / 16 / 49,
 flush + fsync 22 / 24 / 65, close + reopen in append mode 25 / 22 / 67 (all through
-h5netcdf's variables; the direct h5py path used here is cheaper still). Close/reopen buys
-no extra safety (a kill inside the close is the same hazard as a kill inside a flush) and
-is slower. SWMR is out: it needs ``libver="latest"`` (readers must then open with
-``swmr=True``, which plain xarray does not), forbids creating groups and attributes after
-the switch, and leaves files whose superblock is marked open after a crash.
+h5netcdf's variables). The direct h5py path used here: write_frame 4.3 / 14 / 61 ms,
+1000-step batch 4.4 / 7 / 6 ms, constructor ~0.2-0.3 s, close with the canonical
+rewrite 0.6 / 1.6 / 1.3-5 s for 10 / 44 / 384 MB files (fsync included). Close/reopen buys
+no extra safety (the close is a flush: same hazard) and costs more; with HDF5 locking it
+would also make the writer fail whenever a reader holds the file. SWMR is out: it needs
+``libver="latest"``, readers must pass ``swmr=True`` (plain xarray does not), it forbids
+creating groups and attributes once on, and a crashed SWMR writer leaves the superblock
+marked "open for writing", which plain readers refuse.
 
 Locking: the writer opens the file with ``locking=False`` (no HDF5 flock), so other
 processes can read a running file with plain ``xarray.open_dataset(..., engine=
 "h5netcdf")``; with HDF5's default lock they get "unable to lock file". Inside the *same*
 process HDF5 refuses to open one file twice with different locking flags ("file locking
-flag values don't match"): use :func:`open_run` (which passes ``locking=False``) or start
-the process with ``HDF5_USE_FILE_LOCKING=FALSE``. A reader that opens the file while a
-write is in progress may see it mid-update and fail; retrying after the write succeeds.
-Two writers on one file are not prevented.
+flag values don't match"): while a writer is open, read with :func:`open_run` /
+:func:`read_group` (they open without locking, and fall back to the locking flags of an
+already open plain-xarray handle), or start the process with
+``HDF5_USE_FILE_LOCKING=FALSE``. A reader that opens the file while a write is in
+progress may see it mid-update and fail; retrying after the write succeeds. Two writers
+on one file are not prevented; never run :func:`repair_run` / ``reopen`` on a file whose
+writer is still alive.
 
 Canonical layout on close (bitwise-identical resume)
 ----------------------------------------------------
@@ -79,6 +109,7 @@ import json
 import math
 import os
 import re
+import struct
 import tempfile
 import warnings
 from collections.abc import Mapping, Sequence
@@ -100,6 +131,7 @@ __all__ = [
     "open_run",
     "read_group",
     "layer_materials",
+    "repair_run",
     "CELL_VARS",
     "NODE_VARS",
     "STEP_VARS",
@@ -228,6 +260,12 @@ def _attr_type(value, stored: bool = False) -> str:
     if dtype is None or h5py.check_string_dtype(dtype) is not None:
         return "str"
     return np.dtype(dtype).str
+
+
+def _is_complete(attrs) -> bool:
+    """A group is complete unless its ``_emuscl_complete`` attribute says 0."""
+    flag = np.asarray(attrs.get(_COMPLETE, 1)).reshape(-1)
+    return flag.size == 0 or int(flag[0]) == 1
 
 
 def _py(value):
@@ -416,7 +454,7 @@ class RunWriter:
             var = nc.create_variable(name, ("step",), F8, chunks=(STEP_CHUNK,))
             _set_var_attrs(var, name)
         for p in self.probe_names:
-            for var_name, q in zip(probe_variables(p), "upx"):
+            for var_name, q in zip(probe_variables(p), "upx", strict=True):
                 var = nc.create_variable(var_name, ("step",), F8, chunks=(STEP_CHUNK,))
                 units, what = _PROBE_META[q]
                 var.attrs["units"] = units
@@ -431,9 +469,11 @@ class RunWriter:
         self._nc = nc
         self._h5 = nc._h5file
         h5 = self._h5
-        self._time_ds = [h5["time"]] + [h5[v] for v in CELL_VARS + NODE_VARS]
-        self._step_ds = [h5["step"]] + [h5[v] for v in self.step_vars]
-        self._event_ds = [h5["event"]] + [h5[v] for v in EVENT_VARS]
+        names = ("time", "step", "event", *CELL_VARS, *NODE_VARS, *self.step_vars, *EVENT_VARS)
+        self._ds = ds = {k: h5[k] for k in names}  # h5py lookups cost ~20 us each
+        self._time_ds = [ds["time"]] + [ds[v] for v in CELL_VARS + NODE_VARS]
+        self._step_ds = [ds["step"]] + [ds[v] for v in self.step_vars]
+        self._event_ds = [ds["event"]] + [ds[v] for v in EVENT_VARS]
         self.n_frames = int(h5["time"].shape[0])
         self.n_steps = int(h5["t_step"].shape[0])
         self.n_events = int(h5["event_t"].shape[0])
@@ -443,24 +483,14 @@ class RunWriter:
         self._closed = False
 
     @classmethod
-    def reopen(cls, path) -> "RunWriter":
+    def reopen(cls, path) -> RunWriter:
         """Continue writing an existing run file (checkpoint/resume)."""
         path = os.fspath(path)
         if not os.path.isfile(path):
             raise InputError(f"{path}: no such output file")
-        try:
-            damage = _damage(path)
-        except Exception as exc:
-            raise _open_error(path, exc) from exc
-        if damage:
-            # A kill inside a flush left a damaged tail: rewrite the intact part.
-            what = ", ".join(f"{d} {li[1]} of {li[0]}" for d, li in damage.items())
-            warnings.warn(
-                f"{path}: the last write was interrupted; keeping the intact rows ({what})",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-            _canonical_rewrite(path, limits={d: li[1] for d, li in damage.items()})
+        report = repair_run(path)
+        if report["repaired"]:
+            warnings.warn(f"{path}: {report['message']}", RuntimeWarning, stacklevel=2)
         try:
             nc = h5netcdf.File(path, "r+", locking=False)
         except Exception as exc:
@@ -472,7 +502,8 @@ class RunWriter:
             needed = ("time", "cell", "node", "step", "event")
             missing = [d for d in needed if d not in dims]
             missing += [
-                v for v in ("time",) + CELL_STATIC + CELL_VARS + NODE_VARS + STEP_VARS + EVENT_VARS
+                v
+                for v in ("time",) + CELL_STATIC + CELL_VARS + NODE_VARS + STEP_VARS + EVENT_VARS
                 if v not in nc.variables
             ]
             if missing:
@@ -486,7 +517,9 @@ class RunWriter:
                     names.append(m.group(1))
             self.probe_names = names
             self.step_vars = list(STEP_VARS) + [v for p in names for v in probe_variables(p)]
-            self.layer_materials = layer_materials(nc.variables["layer"].attrs.get("layer_materials", ""))
+            self.layer_materials = layer_materials(
+                nc.variables["layer"].attrs.get("layer_materials", "")
+            )
             self._attach(nc)
         except BaseException:
             nc.close()
@@ -507,7 +540,9 @@ class RunWriter:
         for ds in datasets:
             ds.resize(new_len, axis=0)
 
-    def write_frame(self, t: float, cells: dict[str, np.ndarray], nodes: dict[str, np.ndarray]) -> None:
+    def write_frame(
+        self, t: float, cells: dict[str, np.ndarray], nodes: dict[str, np.ndarray]
+    ) -> None:
         """Append one frame at time ``t`` (s) and flush."""
         self._check_open()
         t = float(t)
@@ -522,12 +557,12 @@ class RunWriter:
         d = {k: _as_array(f"nodes[{k!r}]", nodes[k], _META[k][0], n + 1) for k in NODE_VARS}
         i = self.n_frames
         self._resize(self._time_ds, i + 1)
-        h5 = self._h5
-        h5["time"][i] = t
+        ds = self._ds
+        ds["time"][i] = t
         for k in CELL_VARS:
-            h5[k][i, :] = c[k]
+            ds[k][i, :] = c[k]
         for k in NODE_VARS:
-            h5[k][i, :] = d[k]
+            ds[k][i, :] = d[k]
         self._flush()
         self.n_frames = i + 1
         self._last_time = t
@@ -537,22 +572,28 @@ class RunWriter:
         self._check_open()
         _check_keys("step columns", columns, self.step_vars)
         k = len(np.atleast_1d(columns["t_step"]))
-        cols = {name: _as_array(f"step column {name!r}", columns[name], F8, k) for name in self.step_vars}
+        cols = {
+            name: _as_array(f"step column {name!r}", columns[name], F8, k)
+            for name in self.step_vars
+        }
         if k == 0:
             return
         ts = cols["t_step"]
         if not (ts[0] >= self._last_t_step and np.all(ts[1:] >= ts[:-1])):
-            raise ValueError("t_step must be non-decreasing (within the batch and after the last row)")
+            raise ValueError(
+                "t_step must be non-decreasing (within the batch and after the last row)"
+            )
         i = self.n_steps
         self._resize(self._step_ds, i + k)
-        h5 = self._h5
         for name in self.step_vars:
-            h5[name][i : i + k] = cols[name]
+            self._ds[name][i : i + k] = cols[name]
         self._flush()
         self.n_steps = i + k
         self._last_t_step = float(ts[-1])
 
-    def write_events(self, t: np.ndarray, node: np.ndarray, kind: np.ndarray, cause: np.ndarray) -> None:
+    def write_events(
+        self, t: np.ndarray, node: np.ndarray, kind: np.ndarray, cause: np.ndarray
+    ) -> None:
         """Append vacuum open/close events and flush."""
         self._check_open()
         k = len(np.atleast_1d(t))
@@ -574,9 +615,8 @@ class RunWriter:
             raise ValueError("event times must be non-decreasing")
         i = self.n_events
         self._resize(self._event_ds, i + k)
-        h5 = self._h5
         for name in EVENT_VARS:
-            h5[name][i : i + k] = ev[name]
+            self._ds[name][i : i + k] = ev[name]
         self._flush()
         self.n_events = i + k
         self._last_event_t = float(et[-1])
@@ -628,9 +668,7 @@ class RunWriter:
                 if isinstance(value, np.ndarray):
                     value = value[()]
                 if isinstance(value, (list, tuple)):
-                    raise TypeError(
-                        f"group {name!r} entry {key!r}: pass sequences as numpy arrays"
-                    )
+                    raise TypeError(f"group {name!r} entry {key!r}: pass sequences as numpy arrays")
                 scalars[key] = _attr_value(key, value)
         unknown_units = [k for k in units if k not in arrays]
         if unknown_units:
@@ -638,9 +676,13 @@ class RunWriter:
         dims: dict[str, int] = {}
         var_dims: dict[str, tuple[str, ...]] = {}
         for key, arr in arrays.items():
-            dd = tuple(self._group_dim(s) for s in arr.shape)
+            dd: list[str] = []
+            for s in arr.shape:  # a dimension name may appear only once per variable
+                d = self._group_dim(s)
+                dd.append(d if d not in dd else f"dim_{s}")
+            dd = tuple(dd)
             var_dims[key] = dd
-            for d, s in zip(dd, arr.shape):
+            for d, s in zip(dd, arr.shape, strict=True):
                 dims[d] = s
         clash = sorted(set(dims) & set(arrays))
         if clash:
@@ -685,7 +727,13 @@ class RunWriter:
     @staticmethod
     def _group_spec_new(arrays, var_dims, scalars, units):
         variables = tuple(
-            (k, arr.shape, "str" if arr.dtype.kind == "U" else arr.dtype.str, var_dims[k], units.get(k))
+            (
+                k,
+                arr.shape,
+                "str" if arr.dtype.kind == "U" else arr.dtype.str,
+                var_dims[k],
+                units.get(k),
+            )
             for k, arr in arrays.items()
         )
         return variables, tuple((k, _attr_type(v)) for k, v in scalars.items())
@@ -722,10 +770,20 @@ class RunWriter:
         """Rows written so far: ``{"time": frames, "step": steps, "event": events}``."""
         return {"time": self.n_frames, "step": self.n_steps, "event": self.n_events}
 
-    def truncate(self, *, n_frames: int | None = None, n_steps: int | None = None, n_events: int | None = None) -> None:
+    def truncate(
+        self,
+        *,
+        n_frames: int | None = None,
+        n_steps: int | None = None,
+        n_events: int | None = None,
+    ) -> None:
         """Keep only the first ``n_frames`` frames, ``n_steps`` steps, ``n_events`` events."""
         self._check_open()
-        for what, n, have in (("n_frames", n_frames, self.n_frames), ("n_steps", n_steps, self.n_steps), ("n_events", n_events, self.n_events)):
+        for what, n, have in (
+            ("n_frames", n_frames, self.n_frames),
+            ("n_steps", n_steps, self.n_steps),
+            ("n_events", n_events, self.n_events),
+        ):
             if n is not None and not (0 <= n <= have):
                 raise ValueError(f"{what}={n} outside 0..{have}")
         h5 = self._h5
@@ -770,22 +828,33 @@ class RunWriter:
         if getattr(self, "_closed", True):
             return
         self._closed = True
-        self._flush()
-        self._nc.close()
-        self._h5 = None
-        self._time_ds = self._step_ds = self._event_ds = None
+        try:
+            self._flush()
+        finally:
+            self._nc.close()
+            self._h5 = self._ds = None
+            self._time_ds = self._step_ds = self._event_ds = None
         if canonical:
             _canonical_rewrite(self.path)
 
-    def __enter__(self) -> "RunWriter":
+    def __enter__(self) -> RunWriter:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
-        self.close()
+        if exc_type is None:
+            self.close()
+            return
+        # An error is on its way out: the file is valid as it is; do not let a failing
+        # canonical rewrite (the original stays in place then) mask that error.
+        try:
+            self.close()
+        except Exception:
+            pass
 
     def __repr__(self) -> str:
         state = "closed" if self._closed else "open"
-        return f"<RunWriter {self.path!r} ({state}, {self.n_frames} frames, {self.n_steps} steps, {self.n_events} events)>"
+        counts = f"{self.n_frames} frames, {self.n_steps} steps, {self.n_events} events"
+        return f"<RunWriter {self.path!r} ({state}, {counts})>"
 
 
 # --------------------------------------------------------------------------- canonical copy
@@ -800,8 +869,11 @@ def _copy_group(src, dst, limits: Mapping[str, int] | None = None) -> None:
     for k, v in src.attrs.items():
         dst.attrs[k] = v
     limits = dict(limits or {})
-    sizes = {name: d.size for name, d in src.dimensions.items()}
-    unlimited = {name for name, d in src.dimensions.items() if d.isunlimited()}
+    # netCDF dimension ids give the original order (h5netcdf lists HDF5 creation order,
+    # which moves a dimension behind the others once its coordinate variable exists)
+    dims = sorted(src.dimensions.items(), key=lambda item: int(item[1]._dimid))
+    sizes = {name: d.size for name, d in dims}
+    unlimited = {name for name, d in dims if d.isunlimited()}
     for name, limit in limits.items():
         if name in unlimited:
             sizes[name] = min(sizes[name], int(limit))
@@ -822,7 +894,7 @@ def _copy_group(src, dst, limits: Mapping[str, int] | None = None) -> None:
             dvar.attrs[k] = v
         shape = tuple(
             min(n, sizes[d]) if d in unlimited and d in limits else n
-            for n, d in zip(sds.shape, var.dimensions)
+            for n, d in zip(sds.shape, var.dimensions, strict=True)
         )
         pairs.append((sds, dvar._h5ds, shape))
     dst_h5 = dst._h5group
@@ -847,7 +919,7 @@ def _copy_group(src, dst, limits: Mapping[str, int] | None = None) -> None:
             dds[i:j] = sds[i:j]
     for name in sorted(src.groups):
         group = src.groups[name]
-        if _py(group.attrs.get(_COMPLETE, 1)) != 1:
+        if not _is_complete(group.attrs):
             continue  # torn by a kill while it was written: useless, dropped
         _copy_group(group, dst.create_group(name))
 
@@ -857,7 +929,10 @@ def _canonical_rewrite(path: str, limits: Mapping[str, int] | None = None) -> No
     fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".tmp", dir=directory)
     os.close(fd)
     try:
-        with h5netcdf.File(path, "r", locking=False) as src, h5netcdf.File(tmp, "w", locking=False) as dst:
+        with (
+            h5netcdf.File(path, "r", locking=False) as src,
+            h5netcdf.File(tmp, "w", locking=False) as dst,
+        ):
             _copy_group(src, dst, limits)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
@@ -873,7 +948,14 @@ def _canonical_rewrite(path: str, limits: Mapping[str, int] | None = None) -> No
 
 # --------------------------------------------------------------------------- salvage
 
-_UNLIMITED = ("time", "step", "event")
+_ROOT_NAMES = frozenset(
+    ("time", "cell", "node", "step", "event")
+    + CELL_STATIC
+    + CELL_VARS
+    + NODE_VARS
+    + STEP_VARS
+    + EVENT_VARS
+)
 
 
 def _unlimited_members(h5) -> dict[str, list[str]]:
@@ -929,10 +1011,97 @@ def _intact_lengths(h5) -> dict[str, tuple[int, int]]:
     return out
 
 
-def _damage(path: str) -> dict[str, tuple[int, int]]:
-    """Unlimited dimensions of ``path`` whose tail is damaged: ``{dim: (length, intact)}``."""
-    with h5py.File(path, "r", locking=False) as h5:
-        return {d: li for d, li in _intact_lengths(h5).items() if li[1] < li[0]}
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+def _superblock_eoa(fh) -> int | None:
+    """End-of-allocation address of a version-0 superblock at offset 0 (else None)."""
+    fh.seek(0)
+    head = fh.read(48)
+    if len(head) < 48 or head[:8] != _HDF5_SIGNATURE or head[8] != 0 or head[13] != 8:
+        return None
+    base, eoa = struct.unpack_from("<Q", head, 24)[0], struct.unpack_from("<Q", head, 40)[0]
+    return eoa if base == 0 else None
+
+
+def _patch_eoa(path: str) -> bool:
+    """Raise a stale end-of-allocation address in the superblock to the file size.
+
+    HDF5 writes the superblock last when it flushes, so a kill inside a flush leaves
+    every other block of that flush on disk but the old EOA in the superblock; reads of
+    the new blocks then fail with "addr overflow". Version-0 superblocks (what h5netcdf
+    writes with the default ``libver``) carry no checksum, so the fix is one 8-byte write.
+    """
+    with open(path, "r+b") as fh:
+        eoa = _superblock_eoa(fh)
+        eof = os.fstat(fh.fileno()).st_size
+        if eoa is None or eof <= eoa:
+            return False
+        fh.seek(40)
+        fh.write(struct.pack("<Q", eof))
+        fh.flush()
+        os.fsync(fh.fileno())
+    return True
+
+
+def repair_run(path) -> dict:
+    """Repair a run file whose writer was killed inside a write (used by ``reopen``).
+
+    Steps: (1) a stale superblock EOA is raised to the file size; (2) root members whose
+    object header cannot be read (a group being created) are unlinked; (3) if a
+    dimension's tail is still not intact in every variable, or a group is marked
+    incomplete, the file is rewritten (canonical layout) keeping only the intact rows and
+    the complete groups. Never call it on a file a live writer still has open.
+
+    Returns ``{"repaired": bool, "message": str, "eoa_patched": bool,
+    "dropped_groups": [...], "trimmed": {dim: (length, kept)}}``.
+    """
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise InputError(f"{path}: no such output file")
+    report = {
+        "repaired": False,
+        "message": "",
+        "eoa_patched": False,
+        "dropped_groups": [],
+        "trimmed": {},
+    }
+    try:
+        report["eoa_patched"] = _patch_eoa(path)
+        with h5py.File(path, "r+", locking=False) as h5:
+            for name in list(h5):
+                try:
+                    obj = h5[name]
+                except Exception:  # object header not on disk (a group being created)
+                    if name in _ROOT_NAMES or name.startswith("probe_"):
+                        raise
+                    del h5[name]
+                    report["dropped_groups"].append(name)
+                    continue
+                if isinstance(obj, h5py.Group) and not _is_complete(obj.attrs):
+                    report["dropped_groups"].append(name)
+            damage = {d: li for d, li in _intact_lengths(h5).items() if li[1] < li[0]}
+        report["trimmed"] = damage
+        if damage or report["dropped_groups"]:
+            _canonical_rewrite(path, limits={d: li[1] for d, li in damage.items()})
+    except InputError:
+        raise
+    except Exception as exc:
+        raise _open_error(path, exc) from exc
+    parts = []
+    if report["eoa_patched"]:
+        parts.append("end-of-file address restored")
+    if report["dropped_groups"]:
+        parts.append(f"dropped incomplete groups {report['dropped_groups']}")
+    if damage:
+        parts.append(
+            "kept the intact rows ("
+            + ", ".join(f"{d} {k} of {n}" for d, (n, k) in damage.items())
+            + ")"
+        )
+    report["repaired"] = bool(parts)
+    report["message"] = "the last write was interrupted; " + "; ".join(parts) if parts else "intact"
+    return report
 
 
 # --------------------------------------------------------------------------- reading
@@ -941,7 +1110,29 @@ def _damage(path: str) -> dict[str, tuple[int, int]]:
 def _open_error(path: str, exc: BaseException) -> InputError:
     if isinstance(exc, FileNotFoundError) or not os.path.exists(path):
         return InputError(f"{path}: no such output file")
-    return InputError(f"{path}: not a readable emuscl/NetCDF-4 file: {_one_line(exc)}")
+    hint = ""
+    try:
+        with open(path, "rb") as fh:
+            if fh.read(8) == _HDF5_SIGNATURE:
+                hint = (
+                    " (if its writer was killed, RunWriter.reopen or"
+                    " emuscl.output.repair_run repairs it)"
+                )
+    except OSError:
+        pass
+    return InputError(f"{path}: not a readable emuscl/NetCDF-4 file: {_one_line(exc)}{hint}")
+
+
+def _open_for_reading(opener, path):
+    """``opener(path, locking=False)``; if this process already holds the file open
+    *with* HDF5 locking (a plain ``xarray.open_dataset``), HDF5 refuses a second open
+    with other locking flags -- then open it the way it is already open."""
+    try:
+        return opener(path, locking=False)
+    except OSError as exc:
+        if "locking flag" not in str(exc):
+            raise
+        return opener(path)
 
 
 def open_run(path):
@@ -957,20 +1148,38 @@ def open_run(path):
     if not os.path.isfile(path):
         raise InputError(f"{path}: no such output file")
     try:
-        ds = xr.open_dataset(
-            path, engine="h5netcdf", driver_kwds={"locking": False}, decode_timedelta=False
+        with _open_for_reading(h5py.File, path) as h5:
+            damage = {d: li for d, li in _intact_lengths(h5).items() if li[1] < li[0]}
+            time_attrs = dict(h5["time"].attrs) if "time" in damage else {}
+            time_values = h5["time"][: damage["time"][1]] if "time" in damage else None
+        # A damaged ``time`` chunk would break xarray's eager index: read it ourselves.
+        drop = ["time"] if "time" in damage else None
+        ds = _open_for_reading(
+            lambda p, **kw: xr.open_dataset(
+                p, engine="h5netcdf", driver_kwds=kw, decode_timedelta=False, drop_variables=drop
+            ),
+            path,
         )
-        damage = _damage(path)
     except Exception as exc:
         raise _open_error(path, exc) from exc
     if damage:
-        what = ", ".join(f"{d} {li[1]} of {li[0]}" for d, li in damage.items())
+        what = ", ".join(f"{d} {k} of {n}" for d, (n, k) in damage.items())
         warnings.warn(
-            f"{path}: the last write was interrupted; keeping the intact rows ({what})",
+            f"{path}: the last write is incomplete (still in progress, or its writer was "
+            f"killed); showing the intact rows ({what}); "
+            "if it was killed, RunWriter.reopen or repair_run repairs the file",
             RuntimeWarning,
             stacklevel=2,
         )
-        ds = ds.isel({d: slice(0, li[1]) for d, li in damage.items()})
+        ds = ds.isel({d: slice(0, k) for d, (n, k) in damage.items()})
+        if time_values is not None:
+            keep = ("units", "long_name")
+            attrs = {
+                k: (v.decode() if isinstance(v, bytes) else v)
+                for k, v in time_attrs.items()
+                if k in keep
+            }
+            ds = ds.assign_coords(time=("time", time_values, attrs))
     return ds
 
 
@@ -984,14 +1193,14 @@ def read_group(path, name: str) -> dict | None:
     if not os.path.isfile(path):
         raise InputError(f"{path}: no such output file")
     try:
-        f = h5netcdf.File(path, "r", locking=False)
+        f = _open_for_reading(h5netcdf.File, path)
     except Exception as exc:
         raise _open_error(path, exc) from exc
     with f:
         if name not in f.groups:
             return None
         g = f.groups[name]
-        if _py(g.attrs.get(_COMPLETE, 1)) != 1:
+        if not _is_complete(g.attrs):
             warnings.warn(
                 f"{path}: group {name!r} is incomplete (its writer was killed while writing "
                 "it); ignoring it",
@@ -1006,6 +1215,8 @@ def read_group(path, name: str) -> dict | None:
         for k, var in g.variables.items():
             arr = np.asarray(var[...])
             if arr.dtype.kind in "OS":
-                arr = np.array([a.decode() if isinstance(a, bytes) else str(a) for a in arr.ravel()], dtype=str).reshape(arr.shape)
+                arr = np.array(
+                    [a.decode() if isinstance(a, bytes) else str(a) for a in arr.ravel()], dtype=str
+                ).reshape(arr.shape)
             out[k] = arr
         return out

@@ -309,10 +309,11 @@ class Simulation:
         self._last_checkpoint_wall = time.perf_counter()
 
     def _resume_writer(self, output):
-        from .output import RunWriter, read_group
+        from .output import RunWriter, read_group, repair_run
 
         if not output.is_file():
             raise InputError(f"{output}: --resume: no such output file")
+        repair_run(output)  # a kill in the middle of a write leaves torn rows: trim them
         ckpt = read_group(output, "checkpoint")
         if ckpt is None:
             raise InputError(f"{output}: --resume: the file holds no checkpoint "

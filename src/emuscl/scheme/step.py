@@ -214,10 +214,9 @@ def solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, dia
         else:
             node_f[N_PGUESS, i] = res[R_P]
             if node_i[NI_VAC, i] != 0:
+                # closed: the slabs move together from now on; the residual offset
+                # (below epsilon) stays, so every slab keeps width = V dm exactly
                 node_i[NI_VAC, i] = 0
-                mid = 0.5 * (node_f[N_XM, i] + node_f[N_XP, i])
-                node_f[N_XM, i] = mid
-                node_f[N_XP, i] = mid
                 n_events = _record_event(events, n_events, i, 0, 0)
     return STEP_OK, n_events
 
