@@ -45,6 +45,9 @@ from .materials import (
 )
 
 JIT = dict(cache=True, nogil=True, error_model="numpy")
+# Loops over all cells or nodes: parallel (prange) where emuscl asks for more than one
+# thread (numba.set_num_threads; see emuscl.simulation.PARALLEL_THRESHOLD).
+PJIT = dict(JIT, parallel=True)
 
 
 @njit(**JIT)

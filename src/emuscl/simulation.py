@@ -38,6 +38,20 @@ from .scheme.step import D_INDEX, D_WHAT, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR
 
 STEP_BUFFER = 1024
 CHUNK_SECONDS = 0.1  # the loop returns to Python (frames, signals) about this often
+PARALLEL_THRESHOLD = 20_000  # cells; smaller grids step on one thread (EMUSCL_THREADS overrides)
+
+
+def threads_for(n_cells: int) -> int:
+    """Threads for a grid: all of Numba's above PARALLEL_THRESHOLD cells, else one.
+
+    The parallel loops are over independent nodes and cells, and every reduction is
+    done serially in a fixed order, so results are bitwise the same for any count."""
+    import numba
+
+    wanted = os.environ.get("EMUSCL_THREADS")
+    if wanted:
+        return max(1, min(int(wanted), numba.config.NUMBA_NUM_THREADS))
+    return numba.config.NUMBA_NUM_THREADS if n_cells >= PARALLEL_THRESHOLD else 1
 STATUS_TEXT = {
     STEP_RIEMANN_FAILED: "the local Riemann problem could not be solved",
     STEP_NONFINITE: "a cell state became non-finite or left its EOS",
@@ -364,6 +378,12 @@ class Simulation:
         else:
             next_frame = resumed
         bar = _progress_bar(problem.t_end, progress)
+        try:
+            import numba
+
+            numba.set_num_threads(threads_for(n))
+        except Exception:  # pragma: no cover - NUMBA_DISABLE_JIT or no threading layer
+            pass
         wall = time.perf_counter()
         self._last_checkpoint_wall = wall
         seconds_per_step = 1e-4

@@ -30,8 +30,8 @@ N_CELL_I = 2
  N_AUM, N_AUP, N_APM, N_APP, N_AVM, N_AVP) = range(25)
 N_NODE_F = 25
 # Node int rows.
-(NI_VAC, NI_CRACKED, NI_KM, NI_KP, NI_ITER, NI_TB) = range(6)
-N_NODE_I = 6
+(NI_VAC, NI_CRACKED, NI_KM, NI_KP, NI_ITER, NI_TB, NI_STATUS, NI_EVENT, NI_CAUSE) = range(9)
+N_NODE_I = 9
 
 # Boundary kinds.
 BC_VACUUM, BC_WALL, BC_TRANSMISSIVE, BC_VELOCITY, BC_PRESSURE = range(5)

@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from numba import njit, prange
 
-from ..eos import JIT, cell_pressure, curve_constants, curve_delta, minimum_pressure, water_volume
+from ..eos import JIT, PJIT, cell_pressure, curve_constants, curve_delta, minimum_pressure, water_volume
 from ..eos import clipped_tau, yield_deltas
 from ..materials import GAS, PHASE, SOLID, TB_K, WATER
 from ..riemann.exact import (
@@ -57,7 +57,7 @@ from .grid import (
     C_DM, C_E, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW,
     N_APM, N_APP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PSM,
     N_PSP, N_PTM, N_PTP, N_PV, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM, N_WP,
-    N_XM, N_XP, NI_CRACKED, NI_ITER, NI_KM, NI_KP, NI_TB, NI_VAC,
+    N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER, NI_KM, NI_KP, NI_STATUS, NI_TB, NI_VAC,
     STEP_DT_COLLAPSED, STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED,
 )
 from .timestep import choose_time_step
@@ -93,12 +93,12 @@ def _face_ok(params, row, V, P):
     return P > minimum_pressure(params, row)
 
 
-@njit(**JIT)
+@njit(**PJIT)
 def reconstruct_faces(params, cell_f, cell_i, faces):
     """Face states (5.2a,b) of every cell; a cell whose faces would leave its EOS falls
     back to zero slopes."""
     n = cell_f.shape[1]
-    for j in range(n):
+    for j in prange(n):
         row = cell_i[CI_ROW, j]
         V = cell_f[C_V, j]
         u = cell_f[C_U, j]
@@ -154,71 +154,88 @@ def _record_event(events, n_events, node, kind, cause):
     return n_events
 
 
-@njit(**JIT)
+@njit(**PJIT)
 def solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, diag):
     """Riemann problems at nodes 1..n-1 with vacuum opening and closing.
 
-    Returns (status, number of events)."""
+    The nodes are independent (a parallel loop); failures and vacuum events are
+    flagged per node and gathered afterwards in node order, so the outcome does not
+    depend on the number of threads. Returns (status, number of events)."""
     n_nodes = node_f.shape[1]
+    for i in prange(1, n_nodes - 1):
+        _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i)
     n_events = 0
     for i in range(1, n_nodes - 1):
-        jl = i - 1
-        jr = i
-        row_l = cell_i[CI_ROW, jl]
-        row_r = cell_i[CI_ROW, jr]
-        vl = faces[F_VR, jl]
-        ul = faces[F_UR, jl]
-        pl = faces[F_PR, jl]
-        vr = faces[F_VL, jr]
-        ur = faces[F_UL, jr]
-        pr = faces[F_PL, jr]
-        p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
-        node_f[N_PV, i] = p_v
-        gap = node_f[N_XP, i] - node_f[N_XM, i]
-        if node_i[NI_VAC, i] != 0 and gap > eps:
-            status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, -1)
-            status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, 1)
-            if status_l != OK or status_r != OK:
-                diag[D_INDEX] = i
-                diag[D_WHAT] = 0
-                return STEP_RIEMANN_FAILED, n_events
-            node_f[N_USM, i] = u_l
-            node_f[N_USP, i] = u_r
-            node_f[N_PSM, i] = 0.0
-            node_f[N_PSP, i] = 0.0
-            node_f[N_VM, i] = v_l
-            node_f[N_VP, i] = v_r
-            node_f[N_CM, i] = c_l
-            node_f[N_CP, i] = c_r
-            node_f[N_WM, i] = w_l
-            node_f[N_WP, i] = w_r
-            node_i[NI_KM, i] = k_l
-            node_i[NI_KP, i] = k_r
-            node_i[NI_ITER, i] = 0
-            continue
-        res = solve_node(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v, node_f[N_PGUESS, i])
-        if res[R_STATUS] != OK:
+        if node_i[NI_STATUS, i] != OK:
             diag[D_INDEX] = i
             diag[D_WHAT] = 0
             return STEP_RIEMANN_FAILED, n_events
-        _store_node(node_f, node_i, i, res)
-        if res[R_VACUUM] != 0:
-            if node_i[NI_VAC, i] == 0:
-                node_i[NI_VAC, i] = 1
-                cause = 1 if node_i[NI_TB, i] == 1 else 0
-                if node_i[NI_TB, i] == 1:
-                    node_i[NI_TB, i] = 2
-                if int(params[row_l, PHASE]) == SOLID and int(params[row_r, PHASE]) == SOLID:
-                    node_i[NI_CRACKED, i] = 1
-                n_events = _record_event(events, n_events, i, 1, cause)
-        else:
-            node_f[N_PGUESS, i] = res[R_P]
-            if node_i[NI_VAC, i] != 0:
-                # closed: the slabs move together from now on; the residual offset
-                # (below epsilon) stays, so every slab keeps width = V dm exactly
-                node_i[NI_VAC, i] = 0
-                n_events = _record_event(events, n_events, i, 0, 0)
+        if node_i[NI_EVENT, i] != 0:
+            kind = 1 if node_i[NI_EVENT, i] == 1 else 0
+            n_events = _record_event(events, n_events, i, kind, node_i[NI_CAUSE, i])
     return STEP_OK, n_events
+
+
+@njit(**JIT)
+def _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i):
+    """One node: sets its star values, NI_STATUS, and NI_EVENT (1 open, 2 close)."""
+    node_i[NI_EVENT, i] = 0
+    node_i[NI_STATUS, i] = OK
+    jl = i - 1
+    jr = i
+    row_l = cell_i[CI_ROW, jl]
+    row_r = cell_i[CI_ROW, jr]
+    vl = faces[F_VR, jl]
+    ul = faces[F_UR, jl]
+    pl = faces[F_PR, jl]
+    vr = faces[F_VL, jr]
+    ur = faces[F_UL, jr]
+    pr = faces[F_PL, jr]
+    p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
+    node_f[N_PV, i] = p_v
+    gap = node_f[N_XP, i] - node_f[N_XM, i]
+    if node_i[NI_VAC, i] != 0 and gap > eps:
+        status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, -1)
+        status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, 1)
+        if status_l != OK or status_r != OK:
+            node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
+            return
+        node_f[N_USM, i] = u_l
+        node_f[N_USP, i] = u_r
+        node_f[N_PSM, i] = 0.0
+        node_f[N_PSP, i] = 0.0
+        node_f[N_VM, i] = v_l
+        node_f[N_VP, i] = v_r
+        node_f[N_CM, i] = c_l
+        node_f[N_CP, i] = c_r
+        node_f[N_WM, i] = w_l
+        node_f[N_WP, i] = w_r
+        node_i[NI_KM, i] = k_l
+        node_i[NI_KP, i] = k_r
+        node_i[NI_ITER, i] = 0
+        return
+    res = solve_node(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v, node_f[N_PGUESS, i])
+    if res[R_STATUS] != OK:
+        node_i[NI_STATUS, i] = res[R_STATUS]
+        return
+    _store_node(node_f, node_i, i, res)
+    if res[R_VACUUM] != 0:
+        if node_i[NI_VAC, i] == 0:
+            node_i[NI_VAC, i] = 1
+            node_i[NI_CAUSE, i] = 1 if node_i[NI_TB, i] == 1 else 0
+            if node_i[NI_TB, i] == 1:
+                node_i[NI_TB, i] = 2
+            if int(params[row_l, PHASE]) == SOLID and int(params[row_r, PHASE]) == SOLID:
+                node_i[NI_CRACKED, i] = 1
+            node_i[NI_EVENT, i] = 1
+    else:
+        node_f[N_PGUESS, i] = res[R_P]
+        if node_i[NI_VAC, i] != 0:
+            # closed: the slabs move together from now on; the residual offset
+            # (below epsilon) stays, so every slab keeps width = V dm exactly
+            node_i[NI_VAC, i] = 0
+            node_i[NI_CAUSE, i] = 0
+            node_i[NI_EVENT, i] = 2
 
 
 @njit(**JIT)
@@ -377,35 +394,44 @@ def accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
             node_i[NI_TB, i] = 1
 
 
-@njit(**JIT)
-def update_cells(params, cell_f, cell_i, node_f, dt, diag):
+@njit(**PJIT)
+def update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
     """Conservative update (5.1), cell pressures (5.4)-(5.6), node positions (5.7)."""
     n = cell_f.shape[1]
+    for j in prange(n):
+        flags[j] = _update_cell(params, cell_f, cell_i, node_f, dt, j)
     for j in range(n):
-        row = cell_i[CI_ROW, j]
-        lam = dt / cell_f[C_DM, j]
-        u_left = node_f[N_AUP, j]
-        u_right = node_f[N_AUM, j + 1]
-        p_left = node_f[N_APP, j]
-        p_right = node_f[N_APM, j + 1]
-        V_old = cell_f[C_V, j]
-        V_new = V_old + lam * (u_right - u_left)
-        u_new = cell_f[C_U, j] - lam * (p_right - p_left)
-        E_new = cell_f[C_E, j] - lam * (u_right * p_right - u_left * p_left)
-        P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new, E_new)
-        if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
+        if flags[j] != 0:
             diag[D_INDEX] = j
             diag[D_WHAT] = 1
             return STEP_NONFINITE
-        cell_f[C_V, j] = V_new
-        cell_f[C_U, j] = u_new
-        cell_f[C_E, j] = E_new
-        cell_f[C_P, j] = P_new
-        cell_f[C_TAU, j] = tau_new
-    for i in range(node_f.shape[1]):
+    for i in prange(node_f.shape[1]):
         node_f[N_XM, i] += node_f[N_AUM, i] * dt
         node_f[N_XP, i] += node_f[N_AUP, i] * dt
     return STEP_OK
+
+
+@njit(**JIT)
+def _update_cell(params, cell_f, cell_i, node_f, dt, j):
+    row = cell_i[CI_ROW, j]
+    lam = dt / cell_f[C_DM, j]
+    u_left = node_f[N_AUP, j]
+    u_right = node_f[N_AUM, j + 1]
+    p_left = node_f[N_APP, j]
+    p_right = node_f[N_APM, j + 1]
+    V_old = cell_f[C_V, j]
+    V_new = V_old + lam * (u_right - u_left)
+    u_new = cell_f[C_U, j] - lam * (p_right - p_left)
+    E_new = cell_f[C_E, j] - lam * (u_right * p_right - u_left * p_left)
+    P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new, E_new)
+    if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
+        return 1
+    cell_f[C_V, j] = V_new
+    cell_f[C_U, j] = u_new
+    cell_f[C_E, j] = E_new
+    cell_f[C_P, j] = P_new
+    cell_f[C_TAU, j] = tau_new
+    return 0
 
 
 @njit(**JIT)
@@ -420,15 +446,18 @@ def _van_leer(raw, back, forward):
     return magnitude if raw > 0.0 else -magnitude
 
 
-@njit(**JIT)
+@njit(**PJIT)
 def new_slopes(params, cell_f, cell_i, node_i, node_f, dt):
     """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9).
 
-    A cell next to a domain end or an open vacuum has no neighbour there; its slopes
-    are zero (first order at free borders)."""
+    A cell next to a domain end has zero slopes. A cell next to an open vacuum has no
+    neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
+    other neighbour for both sides (a one-sided limiter), and zero if it has none."""
     n = cell_f.shape[1]
-    for j in range(n):
-        if j == 0 or j == n - 1 or node_i[NI_VAC, j] != 0 or node_i[NI_VAC, j + 1] != 0:
+    for j in prange(n):
+        vac_left = node_i[NI_VAC, j] != 0
+        vac_right = node_i[NI_VAC, j + 1] != 0
+        if j == 0 or j == n - 1 or (vac_left and vac_right):
             cell_f[C_SV, j] = 0.0
             cell_f[C_SU, j] = 0.0
             cell_f[C_SP, j] = 0.0
@@ -436,12 +465,22 @@ def new_slopes(params, cell_f, cell_i, node_i, node_f, dt):
         row = cell_i[CI_ROW, j]
         raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
         raw_p = node_f[N_APM, j + 1] - node_f[N_APP, j]
-        du = _van_leer(raw_u, cell_f[C_U, j] - cell_f[C_U, j - 1], cell_f[C_U, j + 1] - cell_f[C_U, j])
-        dp = _van_leer(raw_p, cell_f[C_P, j] - cell_f[C_P, j - 1], cell_f[C_P, j + 1] - cell_f[C_P, j])
+        back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
+        forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
+        back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]
+        forward_p = cell_f[C_P, j + 1] - cell_f[C_P, j]
+        back_v = cell_f[C_V, j] - cell_f[C_V, j - 1]
+        forward_v = cell_f[C_V, j + 1] - cell_f[C_V, j]
+        if vac_left:
+            back_u, back_p, back_v = forward_u, forward_p, forward_v
+        elif vac_right:
+            forward_u, forward_p, forward_v = back_u, back_p, back_v
+        du = _van_leer(raw_u, back_u, forward_u)
+        dp = _van_leer(raw_p, back_p, forward_p)
         dv = 0.0
         if int(params[row, PHASE]) == GAS:
             raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
-            dv = _van_leer(raw_v, cell_f[C_V, j] - cell_f[C_V, j - 1], cell_f[C_V, j + 1] - cell_f[C_V, j])
+            dv = _van_leer(raw_v, back_v, forward_v)
         V = cell_f[C_V, j]
         v_v = threshold_volume(params, row, V, cell_f[C_P, j])
         bound = V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt
@@ -477,7 +516,7 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
         return STEP_DT_COLLAPSED, dt, n_events
     time_average_nodes(node_f, dt)
     accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
-    status = update_cells(params, cell_f, cell_i, node_f, dt, diag)
+    status = update_cells(params, cell_f, cell_i, node_f, dt, diag, faces[0])
     if status != STEP_OK:
         return status, dt, n_events
     if order == 2:

@@ -1,0 +1,125 @@
+"""Regenerate the generated pages of the documentation.
+
+    python docs/generate.py           # write docs/deck_reference.md, deck.schema.json, materials.md
+    python docs/generate.py --check   # exit 1 if a committed page differs from the generated text
+
+The deck reference and the JSON Schema come from the deck models (``emuscl.deck``), the
+material library from ``emuscl.materials.LIBRARY`` with the field descriptions of the
+deck models. ``tests/test_docs.py`` fails when a committed page is stale.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+DOCS = Path(__file__).resolve().parent
+
+
+def deck_reference_text() -> str:
+    from emuscl.deck import deck_reference_markdown
+
+    text = deck_reference_markdown()
+    return text if text.endswith("\n") else text + "\n"
+
+
+def deck_schema_text() -> str:
+    """The same text as ``emuscl deck --schema``."""
+    from emuscl.deck import deck_json_schema
+
+    return json.dumps(deck_json_schema(), indent=2) + "\n"
+
+
+def _number(value) -> str:
+    if isinstance(value, float):
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        for digits in range(4, 18):
+            text = f"{value:.{digits}g}"
+            if float(text) == value:
+                return text
+    return str(value)
+
+
+def materials_text() -> str:
+    """The built-in material library as Markdown (``emuscl materials`` as tables)."""
+    from emuscl import deck
+    from emuscl import materials as mats
+
+    models = {"solid": deck.SolidMaterialModel, "water": deck.WaterMaterialModel,
+              "gas": deck.GasMaterialModel}
+    titles = {"solid": "hydro-elasto-plastic solid (2.3)-(2.5)", "water": "Tait water (2.7)",
+              "gas": "ideal gas (2.8)"}
+    out = [
+        "# Material library",
+        "",
+        "Generated from `emuscl.materials.LIBRARY` and the deck models by "
+        "`python docs/generate.py`; do not edit by hand. `emuscl materials` prints the "
+        "same table. Equation numbers are those of Tang & Sotiropoulos (1999).",
+        "",
+        "Use a built-in by name (`material = \"steel\"`), or derive a material from one in "
+        "a deck and override fields:",
+        "",
+        "```toml",
+        "[materials.hard_steel]",
+        "base = \"steel\"",
+        "Y = 1.5e9",
+        "```",
+        "",
+        "or define one from scratch with `model = \"solid\"`, `\"water\"` or `\"gas\"` "
+        "(see the [deck reference](deck_reference.md) for every field and its range). "
+        "All values are SI.",
+        "",
+    ]
+    summary = []
+    for name, mat in mats.LIBRARY.items():
+        summary.append(f"| [`{name}`](#{name}) | {mat.model} | {mat.source} |")
+    out += ["| name | model | source |", "|---|---|---|"] + summary + [""]
+    for name, mat in mats.LIBRARY.items():
+        model = models[mat.model]
+        out += [f"## {name}", "", f"Model: `{mat.model}`, the {titles[mat.model]}.", ""]
+        out += ["| field | value | unit | meaning |", "|---|---|---|---|"]
+        for fname in mats.settable_fields(mat.model):
+            if fname == "source":
+                continue
+            info = model.model_fields[fname]
+            extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
+            unit = extra.get("unit", "") or "—"
+            desc = (info.description or "").replace("|", "\\|")
+            out.append(f"| `{fname}` | {_number(getattr(mat, fname))} | {unit} | {desc} |")
+        if mat.model == "gas":
+            out.append("| `p_v` | 0 | Pa | gases carry no tension (2.11) |")
+        out += ["", f"Source: {mat.source}.", ""]
+    return "\n".join(out)
+
+
+GENERATED = {
+    "deck_reference.md": deck_reference_text,
+    "deck.schema.json": deck_schema_text,
+    "materials.md": materials_text,
+}
+
+
+def main(argv: list[str]) -> int:
+    check = "--check" in argv
+    stale = []
+    for name, make in GENERATED.items():
+        path = DOCS / name
+        text = make()
+        if check:
+            if not path.is_file() or path.read_text(encoding="utf-8") != text:
+                stale.append(name)
+        else:
+            path.write_text(text, encoding="utf-8")
+            print(f"wrote {path}")
+    if stale:
+        print("stale generated docs (run python docs/generate.py): " + ", ".join(stale),
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
