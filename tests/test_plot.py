@@ -382,18 +382,25 @@ def test_plot_through_the_cli(sod, tmp_path, capsys):
     assert "no such output file" in capsys.readouterr().err
 
 
-def test_plot_cli_sweep_result(tmp_path):
+def test_plot_cli_sweep_result(tmp_path, monkeypatch):
+    """A sweep result (a status variable, no time dimension) goes to emuscl.sweep."""
     import xarray as xr
+
+    import emuscl.sweep
 
     path = tmp_path / "sweep.nc"
     xr.Dataset({"status": ("case", np.array(["ok", "failed"])),
                 "max_scs": ("case", np.array([1e-3, np.nan]))}).to_netcdf(path,
                                                                           engine="h5netcdf")
-    if importlib.util.find_spec("emuscl.sweep") is None:
-        with pytest.raises(InputError, match="sweep plots need emuscl.sweep"):
-            plot.plot_cli(_args(path))
-    else:  # pragma: no cover - depends on emuscl.sweep
-        pytest.skip("emuscl.sweep exists: its own tests cover plot_sweep")
+    calls = []
+
+    def fake_plot_sweep(ds, directory):
+        calls.append((sorted(ds.data_vars), Path(directory)))
+        return [Path(directory) / "max_scs.png"]
+
+    monkeypatch.setattr(emuscl.sweep, "plot_sweep", fake_plot_sweep)
+    assert plot.plot_cli(_args(path)) == 0
+    assert calls and calls[0][0] == ["max_scs", "status"]
 
 
 # --------------------------------------------------------------------------------------
