@@ -32,15 +32,7 @@ def deck_schema_text() -> str:
     return json.dumps(deck_json_schema(), indent=2) + "\n"
 
 
-def _number(value) -> str:
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        for digits in range(4, 18):
-            text = f"{value:.{digits}g}"
-            if float(text) == value:
-                return text
-    return str(value)
+from emuscl.materials import format_number as _number  # noqa: E402
 
 
 def materials_text() -> str:

@@ -177,16 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
 # --------------------------------------------------------------------------------------
 
 
-def _number(value) -> str:
-    """Shortest 'g' representation that round-trips."""
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        for digits in range(4, 18):
-            text = f"{value:.{digits}g}"
-            if float(text) == value:
-                return text
-    return str(value)
+from .materials import format_number as _number  # noqa: E402
 
 
 def materials_text() -> str:

@@ -187,6 +187,18 @@ LIBRARY: dict[str, Material] = {
 }
 
 
+def format_number(value) -> str:
+    """Shortest 'g' representation of a parameter that round-trips (inf as 'inf')."""
+    if isinstance(value, float):
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        for digits in range(4, 18):
+            text = f"{value:.{digits}g}"
+            if float(text) == value:
+                return text
+    return str(value)
+
+
 def material_fields(material: Material) -> dict:
     """The user-settable fields of a material record (no ``model``)."""
     data = asdict(material)
