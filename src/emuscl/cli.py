@@ -158,6 +158,8 @@ def build_parser() -> argparse.ArgumentParser:
     group.add_argument("--scheduler", metavar="ADDRESS",
                        help="address of a running Dask scheduler")
     p.add_argument("-o", "--output", metavar="DIR", help="directory for the results")
+    p.add_argument("--keep-runs", metavar="DIR",
+                   help="also keep each case's run file in DIR (case_NNNN.nc)")
 
     sub.add_parser("materials", help="the built-in material library",
                    description="List the built-in materials with every parameter and its "

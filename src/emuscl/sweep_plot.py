@@ -38,8 +38,13 @@ _UNIT_TEXT = {"m s-1": "m/s", "kg m-3": "kg/m³", "1": ""}
 
 
 def metric_variables(ds) -> list[str]:
-    """The metric variables of a sweep result (those with a ``metric`` attribute)."""
-    return [name for name in ds.data_vars if "metric" in ds[name].attrs]
+    """The metric variables of a sweep result: those with a ``metric`` attribute, or (a
+    file written by something else) every float variable that is not a parameter."""
+    tagged = [name for name in ds.data_vars if "metric" in ds[name].attrs]
+    if tagged:
+        return tagged
+    return [name for name in ds.data_vars if ds[name].dtype.kind == "f"
+            and "path" not in ds[name].attrs]
 
 
 def _parameters(ds) -> tuple[str, list[dict]]:
