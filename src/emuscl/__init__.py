@@ -20,15 +20,16 @@ def _refresh_kernel_cache() -> None:
 
     Numba keys a cached function on its own file only: a kernel that calls kernels of
     another module keeps its stale machine code when only the callee's file changes.
-    One hash over all of emuscl's sources, kept beside the caches, removes the whole
+    One hash over all of emuscl's kernel modules, kept beside the caches, removes the whole
     cache whenever anything changed (cheap: a few dozen small files).
     """
     root = Path(__file__).resolve().parent
-    sources = sorted(root.rglob("*.py"))
     digest = hashlib.sha256()
-    for path in sources:
-        digest.update(path.relative_to(root).as_posix().encode())
-        digest.update(path.read_bytes())
+    for path in sorted(root.rglob("*.py")):
+        text = path.read_bytes()
+        if b"@njit" in text:  # only modules with kernels can make a cache stale
+            digest.update(path.relative_to(root).as_posix().encode())
+            digest.update(text)
     stamp = root / "__pycache__" / "emuscl-kernels.sha256"
     value = digest.hexdigest()
     try:

@@ -284,7 +284,8 @@ class Simulation:
             with stop:
                 self._loop(writer, progress, max_steps, checkpoint_every, stop)
         finally:
-            writer.close()
+            # a temporary file is read once and deleted: no canonical rewrite for it
+            writer.close(canonical=temp_dir is None)
         ds = open_run(output)
         if temp_dir is not None:
             ds = ds.load()
