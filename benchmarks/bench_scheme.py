@@ -91,7 +91,7 @@ def throughput_table(sizes, repeat, step_cap):
             for order in (1, 2):
                 problem = build(n, order)
                 timed_run(build(min(n, 1000), order), 1, max_steps=20)  # compile/warm
-                cap = step_cap if n >= 100_000 or (name.startswith("problem") and n >= 10_000) else None
+                cap = step_cap if n >= 10_000 else None
                 sim, wall = timed_run(problem, repeat, max_steps=cap)
                 updates = sim.steps * sim.grid.n_cells
                 rows.append((name, sim.grid.n_cells, order, sim.steps, wall, updates / wall,
@@ -201,8 +201,8 @@ def markdown(rows, floor, par, flag, grow, peers_md):
              "|---|---:|---:|---:|---:|---:|---:|"]
     for name, n, order, steps, wall, rate, its in rows:
         lines.append(f"| {name} | {n} | {order} | {steps} | {wall:.3f} | {rate / 1e6:.2f} M | {its:.2f} |")
-    lines += ["", "Problem (I) at 10^4 cells and above, and every case at 10^5 cells, runs a fixed "
-              "number of steps (the rate is per step; the paper's end time would take minutes).", "",
+    lines += ["", "At 10^4 cells and above every case runs a fixed number of steps (300) from its "
+              "initial state: the rate is per step, and the full end time would take minutes.", "",
               "## The Riemann-solver floor (problem (I) states, 10^4 cells)", "",
               f"- bare node solves: {floor['solves_per_s'] / 1e6:.2f} M/s, "
               f"{floor['mean_iterations']:.2f} Newton iterations per solve with the warm start",
@@ -228,7 +228,7 @@ def markdown(rows, floor, par, flag, grow, peers_md):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=2)
     args = parser.parse_args(argv)
     if args.quick:
         rows = throughput_table([200], 1, 50)
@@ -239,11 +239,11 @@ def main(argv=None):
             print(row)
         print(floor, par, grow)
         return 0
-    rows = throughput_table([1_000, 10_000, 100_000], args.repeat, 200)
+    rows = throughput_table([1_000, 10_000, 100_000], args.repeat, 300)
     floor = solver_floor(10_000, args.repeat)
     par = parallel(100_000, args.repeat, 100)
     flag = flagship(args.repeat)
-    grow = growth([1_000, 2_000, 4_000, 8_000, 16_000], args.repeat)
+    grow = growth([1_000, 2_000, 4_000, 8_000, 16_000], 1)
     peers = ROOT / "benchmarks" / "results" / "peers.md"
     text = markdown(rows, floor, par, flag, grow, peers.read_text() if peers.exists() else "")
     (ROOT / "docs" / "performance.md").write_text(text)
