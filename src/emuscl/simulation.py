@@ -143,7 +143,6 @@ class Setup:
         if prof["kind"] == "table":
             coord = prof["coord"]
             columns = {coord: prof[coord], "rho": prof["rho"], "u": prof["u"], "p": prof["p"]}
-            extent = layer.x if coord == "x" else layer.r
             if layer.x is not None:
                 mass = profiles.table_layer_mass(columns, coord, *layer.x, rho_ref=rho_ref) \
                     if coord == "x" else None
@@ -156,7 +155,6 @@ class Setup:
                     r=layer.r, cells=layer.cells, grading=layer.grading, rho_ref=rho_ref,
                     mu_start=mu_start)
                 x_left = 0.0
-            del extent
             gamma = material.gamma if isinstance(material, mats.IdealGas) else None
             local = mu_edges - mu_edges[0] + (rho_ref * layer.r[0] if layer.r is not None else 0.0)
             tab = profiles.table_profile(local, columns, coord, rho_ref=rho_ref,

@@ -25,6 +25,7 @@ import math
 from numba import njit
 
 from ..eos import JIT, minimum_pressure
+from ..materials import GAS, PHASE
 from .wavecurves import (
     S_C,
     S_P,
@@ -51,7 +52,7 @@ def state_is_valid(params, row, V, u, P):
     """A finite state inside its EOS: V > 0, P above the EOS floor (gas: P > 0)."""
     if not (math.isfinite(V) and math.isfinite(u) and math.isfinite(P)) or V <= 0.0:
         return False
-    if int(params[row, 0]) == 3:
+    if int(params[row, PHASE]) == GAS:
         return P > 0.0
     return P > minimum_pressure(params, row)
 

@@ -516,6 +516,7 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
         return STEP_DT_COLLAPSED, dt, n_events
     time_average_nodes(node_f, dt)
     accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
+    # faces are rebuilt at the next step: their first row serves as the per-cell flags
     status = update_cells(params, cell_f, cell_i, node_f, dt, diag, faces[0])
     if status != STEP_OK:
         return status, dt, n_events
