@@ -710,3 +710,49 @@ def test_states_on_yield_lines_have_no_zero_strength_waves():
     V, u, P = sol.sample_xi([0.5 * (fan["speed_head"] + fan["speed_tail"])])
     C_plastic = math.sqrt(STEEL.m * (1 / (STEEL.rho_a * V[0])) ** STEEL.beta / V[0])
     assert C_plastic == pytest.approx(-0.5 * (fan["speed_head"] + fan["speed_tail"]), rel=1e-12)
+
+
+def test_near_identical_gas_states_converge_without_bisecting():
+    """States that differ by rounding (a quiet region of Sod's tube after many steps).
+
+    Kernel bug (exact.py, solve_node): F(P) > 0 at the warm start with a Newton step
+    below resolution was not accepted (no iterate with F < 0 yet), and the Newton steps
+    from below then landed on the bracket end hi: the loop bisected 15-20 times and its
+    rounding-level answers fed noise back into the quiet region.
+    """
+    params = pack([AIR])
+    left = (0.9999999999999978, -9.426451549796842e-16, 1.0000000000000018)
+    right = (0.9999999999999969, 4.768122964404802e-15, 1.0000000000000049)
+    for guess in (1.0000000000000038, 0.9999999999999999, 1.0 + 1e-9, 1.0 - 1e-9, math.nan):
+        res = exact.solve_node(params, 0, *left, 0, *right, 0.0, guess)
+        assert res[exact.R_STATUS] == exact.OK and res[exact.R_VACUUM] == 0
+        assert res[exact.R_ITERATIONS] <= 4
+        # acoustic: P* = mean pressure - rho c du / 2, exact to rounding for such jumps
+        c = math.sqrt(1.4 * 1.0 / 1.0)
+        acoustic = 0.5 * (left[2] + right[2]) - 0.5 * c * (right[1] - left[1])
+        assert abs(res[exact.R_P] - acoustic) <= 2e-14
+
+
+@pytest.mark.parametrize("guess", [math.nan, -2.1383561294292122e7, 1e9, -1e9])
+def test_both_sides_in_tension_below_the_threshold_open_a_vacuum(guess):
+    """Steel on both sides below p_v = 0 (a node that has just cracked, phi = 0 in (2.11)).
+
+    Kernel bug (exact.py, solve_node): the fallback start p_v + (max(P_l, P_r) - p_v)/2
+    lay below p_v when both sides were below it, and Newton then converged to a root
+    P* < p_v that no vacuum test had excluded.
+    """
+    params = pack([STEEL])
+    left = (0.00012790925428257104, 731.7965212832187, -19064781.914187424)
+    right = (0.00012795827775300867, 731.1312697919858, -32565298.297031045)
+    res = exact.solve_node(params, 0, *left, 0, *right, 0.0, guess)
+    assert res[exact.R_STATUS] == exact.OK
+    assert res[exact.R_VACUUM] == 1 and res[exact.R_P] == 0.0
+    # both free surfaces move left of the node's left one: the gap opens
+    assert res[exact.R_U_RIGHT] > res[exact.R_U_LEFT]
+    # with a threshold far below, the node holds; the sides approach each other at
+    # 0.67 m/s, weak elastic waves: P* is the acoustic value with the elastic impedance
+    held = exact.solve_node(params, 0, *left, 0, *right, -1e9, guess)
+    assert held[exact.R_VACUUM] == 0
+    impedance = 0.5 * (held[exact.R_C_LEFT] + held[exact.R_C_RIGHT])
+    acoustic = 0.5 * (left[2] + right[2]) - 0.5 * impedance * (right[1] - left[1])
+    assert held[exact.R_P] == pytest.approx(acoustic, rel=1e-3)

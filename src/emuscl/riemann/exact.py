@@ -110,7 +110,8 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
     has_right = row_r >= 0
     if has_left and not state_is_valid(params, row_l, V_l, u_l, P_l):
         return _failure(INVALID_STATE, 0)
-    if has_right and not state_is_valid(params, row_r, V_r, u_r, P_r):
+    same = row_l == row_r and V_l == V_r and u_l == u_r and P_l == P_r
+    if has_right and not same and not state_is_valid(params, row_r, V_r, u_r, P_r):
         return _failure(INVALID_STATE, 0)
     if not has_left and not has_right:
         return (OK, 1, 0.0, 0.0, 0.0, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0, 0, 0, 0)
@@ -118,7 +119,14 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
         side_l = side_state(params, row_l, V_l, P_l)
     else:
         side_l = side_state(params, row_r, V_r, P_r)
-    if has_right:
+    if same and has_left:
+        if P_l > p_v:
+            # the same state on both sides (a quiet region): P* = P, no waves, F(p_v) < 0
+            v_star, c_star, kind, w, b, c, d = side_waves(side_l, P_l)
+            return (OK, 0, P_l, u_l, u_l, v_star, v_star, c_star, c_star, side_l[S_C],
+                    side_l[S_C], kind, kind, 0)
+        side_r = side_l
+    elif has_right:
         side_r = side_state(params, row_r, V_r, P_r)
     else:
         side_r = side_state(params, row_l, V_l, P_l)
@@ -133,8 +141,9 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
         P = p_guess
     else:
         P = (c_r * P_l + c_l * P_r - c_l * c_r * du) / (c_l + c_r)
-        if not P > p_v:
-            P = p_v + 0.5 * (min(max(P_l, P_r), p_v + scale) - p_v)
+        if not P > p_v:  # start above p_v: both sides may be in tension below it
+            top = max(P_l, P_r)
+            P = p_v + 0.5 * (min(top, p_v + scale) - p_v) if top > p_v else p_v + 0.5 * scale
     # The vacuum test F(P_v) >= 0 is needed only until an iterate with F < 0 is found
     # (F is increasing).
     lo = p_v
@@ -170,12 +179,18 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
         # the velocity scale (tiny where F is steep, i.e. near a vacuum P* -> 0)
         u_scale = abs(u_l) + abs(u_r) + abs(fl) + abs(fr)
         tolerance = 1e-14 * abs(P) + 1e-14 * u_scale / dF + 1e-300
-        if abs(P_new - P) <= tolerance and lo_known:  # a step below resolution: P is the root
+        if abs(P_new - P) <= tolerance:  # a step below resolution: P is the root ...
+            if not lo_known:  # ... unless F(p_v) >= 0 (then F > 0 here is rounding)
+                f_lo, df_lo, fl_v, fr_v = _residual(side_l, side_r, du, p_v)
+                if not math.isfinite(f_lo):
+                    return _failure(INVALID_STATE, iterations)
+                if f_lo >= 0.0:
+                    return _vacuum_result(side_l, u_l, side_r, u_r, True, True, iterations)
             converged = True
             evaluated = True
             break
         if not (lo < P_new < hi) and not lo_known:
-            f_lo, df_lo, fl, fr = _residual(side_l, side_r, du, p_v)
+            f_lo, df_lo, fl_v, fr_v = _residual(side_l, side_r, du, p_v)
             if not math.isfinite(f_lo):
                 return _failure(INVALID_STATE, iterations)
             if f_lo >= 0.0:
@@ -184,6 +199,13 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
             f_at_lo = f_lo
         if not (lo < P_new < hi):
             if hi < math.inf and math.isfinite(f_at_lo) and math.isfinite(f_at_hi):
+                # the secant through the bracket ends rounds onto one of them: the root
+                # is within rounding of that end
+                secant = hi - f_at_hi * (hi - lo) / (f_at_hi - f_at_lo)
+                if secant >= hi or secant <= lo:
+                    P = hi if secant >= hi else lo
+                    converged = True
+                    break
                 # regula falsi in the bracket, Illinois-weighted: F has a kink at P_2 or
                 # at the state of a side on its yield line, where Newton overshoots
                 w_lo = 0.5 if kept >= 2 else 1.0

@@ -237,14 +237,15 @@ def side_waves(side, P):
     c_s = side[S_C]
     if side[S_PHASE] == GAS:
         gamma = side[S_GAMMA]
-        if P <= p_s:
+        if P == p_s:
+            return v_s, c_s, NO_WAVE, c_s, c_s, 0.0, 0.0
+        if P < p_s:
             if P <= 0.0:
                 return math.inf, 0.0, RAREFACTION, c_s, 0.0, 0.0, 0.0
             ratio = P / p_s
             v_star = v_s * ratio ** (-1.0 / gamma)
             c_star = c_s * ratio ** ((gamma + 1.0) / (2.0 * gamma))
-            kind = RAREFACTION if P < p_s else NO_WAVE
-            return v_star, c_star, kind, c_s, c_star, 0.0, 0.0
+            return v_star, c_star, RAREFACTION, c_s, c_star, 0.0, 0.0
         w = c_s * math.sqrt(((gamma + 1.0) * P + (gamma - 1.0) * p_s) / (2.0 * gamma * p_s))
         v_star = v_s - (P - p_s) / (w * w)
         c_star = math.sqrt(gamma * P / v_star)

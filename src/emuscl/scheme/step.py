@@ -229,7 +229,6 @@ def _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i):
                 node_i[NI_CRACKED, i] = 1
             node_i[NI_EVENT, i] = 1
     else:
-        node_f[N_PGUESS, i] = res[R_P]
         if node_i[NI_VAC, i] != 0:
             # closed: the slabs move together from now on; the residual offset
             # (below epsilon) stays, so every slab keeps width = V dm exactly
@@ -365,9 +364,16 @@ def interior_derivatives(cell_f, node_f, node_i, order):
 
 
 @njit(**JIT)
-def time_average_nodes(node_f, dt):
-    """<u>, <P> (5.1d,e) and <V> (V_t = -P_t/C*^2 along the node) on both sides."""
-    for i in range(node_f.shape[1]):
+def time_average_nodes(node_f, node_i, dt):
+    """<u>, <P> (5.1d,e) and <V> (V_t = -P_t/C*^2 along the node) on both sides.
+
+    The next step's root-finder starts at each closed interior node from the GRP's
+    prediction P* + dt (dP/dt)* of its pressure at the end of this step."""
+    n_nodes = node_f.shape[1]
+    for i in range(1, n_nodes - 1):
+        if node_i[NI_VAC, i] == 0:
+            node_f[N_PGUESS, i] = node_f[N_PSM, i] + dt * node_f[N_PTM, i]
+    for i in range(n_nodes):
         node_f[N_AUM, i] = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
         node_f[N_AUP, i] = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
         node_f[N_APM, i] = node_f[N_PSM, i] + 0.5 * dt * node_f[N_PTM, i]
@@ -514,7 +520,7 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
     dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_max, eps)
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
-    time_average_nodes(node_f, dt)
+    time_average_nodes(node_f, node_i, dt)
     accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
     # faces are rebuilt at the next step: their first row serves as the per-cell flags
     status = update_cells(params, cell_f, cell_i, node_f, dt, diag, faces[0])
