@@ -52,6 +52,21 @@ def threads_for(n_cells: int) -> int:
     if wanted:
         return max(1, min(int(wanted), numba.config.NUMBA_NUM_THREADS))
     return numba.config.NUMBA_NUM_THREADS if n_cells >= PARALLEL_THRESHOLD else 1
+
+
+def use_threads(n_cells: int):
+    """Set Numba's thread count for a grid (:func:`threads_for`) and return the kernels'
+    ``threads`` argument: None for one thread (the serial loops), else the count."""
+    threads = threads_for(n_cells)
+    try:
+        import numba
+
+        numba.set_num_threads(threads)
+    except Exception:  # pragma: no cover - NUMBA_DISABLE_JIT or no threading layer
+        return None
+    return threads if threads > 1 else None
+
+
 STATUS_TEXT = {
     STEP_RIEMANN_FAILED: "the local Riemann problem could not be solved",
     STEP_NONFINITE: "a cell state became non-finite or left its EOS",
@@ -377,12 +392,7 @@ class Simulation:
         else:
             next_frame = resumed
         bar = _progress_bar(problem.t_end, progress)
-        try:
-            import numba
-
-            numba.set_num_threads(threads_for(n))
-        except Exception:  # pragma: no cover - NUMBA_DISABLE_JIT or no threading layer
-            pass
+        threads = use_threads(n)
         wall = time.perf_counter()
         self._last_checkpoint_wall = wall
         seconds_per_step = 1e-4
@@ -401,7 +411,7 @@ class Simulation:
                     g.bc_right, faces, t, target, problem.cfl, problem.order,
                     problem.vacuum_epsilon, events, 0, diag, buffer[:limit],
                     self.setup.probe_nodes, self.setup.probe_sides, self.check_geometry,
-                    self.monitor)
+                    self.monitor, threads)
                 if taken:
                     seconds_per_step = max((time.perf_counter() - chunk_start) / taken, 1e-7)
                 self.steps += taken

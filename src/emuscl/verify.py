@@ -116,22 +116,15 @@ def _advance_to_end(sim) -> float:
     faces = np.zeros((6, n))
     events = np.zeros((max(8 * (n + 1), 4096), 4))
     diag = np.zeros(2, dtype=np.int64)
-    from . import simulation
+    from .simulation import use_threads
 
-    threads_for = getattr(simulation, "threads_for", None)  # as Simulation.run does
-    if threads_for is not None:
-        try:
-            import numba
-
-            numba.set_num_threads(threads_for(n))
-        except Exception:  # pragma: no cover - NUMBA_DISABLE_JIT or no threading layer
-            pass
+    threads = use_threads(n)  # as Simulation.run does
     t, t_end = sim.t, problem.t_end
     while t < t_end:
         dt_max = t_end - t
         status, dt, _ = advance(g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, g.bc_kind,
                                 g.bc_left, g.bc_right, faces, t, dt_max, problem.cfl,
-                                problem.order, problem.vacuum_epsilon, events, diag)
+                                problem.order, problem.vacuum_epsilon, events, diag, threads)
         if status != STEP_OK:
             raise NumericalFailure(f"{problem.deck_path or problem.title}: step failed at "
                                    f"t = {t:.6e} s (status {status}, index {int(diag[0])})")
@@ -298,10 +291,13 @@ def smooth_errors(case: str, n_cells: int, order: int, cfl: float = 0.8) -> dict
     diag = np.zeros(2, dtype=np.int64)
     t = 0.0
     steps = 0
+    from .simulation import use_threads
+
+    threads = use_threads(n_cells)
     while t < t_end:
         status, dt, _ = advance(wave.params, grid.cell_f, grid.cell_i, grid.node_f, grid.node_i,
                                 grid.bc_kind, grid.bc_left, grid.bc_right, faces, t, t_end - t,
-                                cfl, order, 1e-12, events, diag)
+                                cfl, order, 1e-12, events, diag, threads)
         if status != STEP_OK:
             raise RuntimeError(f"smooth {case} run failed at t = {t}: status {status}")
         t = t_end if dt >= (t_end - t) * (1 - 1e-12) else t + dt

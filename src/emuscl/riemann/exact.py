@@ -29,6 +29,7 @@ from ..materials import GAS, PHASE
 from .wavecurves import (
     S_C,
     S_P,
+    S_P1,
     S_P2,
     S_PHASE,
     leading_speed,
@@ -58,6 +59,17 @@ def state_is_valid(params, row, V, u, P):
 
 
 @njit(**JIT)
+def free_border(side, u, sign):
+    """The border of a material next to a vacuum (3.15), P* = 0: (u*, V*, C*, W, kind).
+
+    ``sign`` is +1.0 when the material lies right of the node (u* = u + f(0)), -1.0 when
+    it lies left (u* = u - f(0)); a float, so that Numba compiles this once."""
+    f, df = wave_curve(side, 0.0)
+    v_star, c_star, kind, w, b, c, d = side_waves(side, 0.0)
+    return u + sign * f, v_star, c_star, w, kind
+
+
+@njit(**JIT)
 def _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations):
     """(3.15): both borders at P* = 0."""
     u_left = math.nan
@@ -71,13 +83,9 @@ def _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations):
     kind_left = 0
     kind_right = 0
     if has_left:
-        f, df = wave_curve(side_l, 0.0)
-        u_left = u_l - f
-        v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, 0.0)
+        u_left, v_left, c_left, w_left, kind_left = free_border(side_l, u_l, -1.0)
     if has_right:
-        f, df = wave_curve(side_r, 0.0)
-        u_right = u_r + f
-        v_right, c_right, kind_right, w_right, b, c, d = side_waves(side_r, 0.0)
+        u_right, v_right, c_right, w_right, kind_right = free_border(side_r, u_r, 1.0)
     if not has_left:
         u_left = u_right
     if not has_right:
@@ -96,7 +104,15 @@ def _failure(status, iterations):
 def _residual(side_l, side_r, du, P):
     fl, dfl = wave_curve(side_l, P)
     fr, dfr = wave_curve(side_r, P)
-    return fl + fr + du, dfl + dfr, fl, fr
+    return fl + fr + du, dfl + dfr, fl, fr, dfl, dfr
+
+
+@njit(**JIT)
+def _kink_between(side, a, b):
+    """True if a yield point (P_1, P_2) of the side, where f' jumps, lies in [a, b]."""
+    lo = min(a, b)
+    hi = max(a, b)
+    return lo <= side[S_P1] <= hi or lo <= side[S_P2] <= hi
 
 
 @njit(**JIT)
@@ -155,11 +171,14 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
     evaluated = False  # fl, fr belong to the final P
     iterations = 0
     converged = False
+    P_prev = math.nan  # the previous evaluated iterate and its F'
+    dF_prev = math.nan
     for iterations in range(1, MAX_ITERATIONS + 1):
-        F, dF, fl, fr = _residual(side_l, side_r, du, P)
+        F, dF, fl, fr, dfl, dfr = _residual(side_l, side_r, du, P)
         if not math.isfinite(F):
             hi = P
             P = 0.5 * (lo + P)
+            P_prev = math.nan
             continue
         if F == 0.0:
             converged = True
@@ -181,7 +200,7 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
         tolerance = 1e-14 * abs(P) + 1e-14 * u_scale / dF + 1e-300
         if abs(P_new - P) <= tolerance:  # a step below resolution: P is the root ...
             if not lo_known:  # ... unless F(p_v) >= 0 (then F > 0 here is rounding)
-                f_lo, df_lo, fl_v, fr_v = _residual(side_l, side_r, du, p_v)
+                f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual(side_l, side_r, du, p_v)
                 if not math.isfinite(f_lo):
                     return _failure(INVALID_STATE, iterations)
                 if f_lo >= 0.0:
@@ -189,8 +208,26 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
             converged = True
             evaluated = True
             break
+        if lo_known and lo < P_new < hi and math.isfinite(P_prev) and P != P_prev:
+            # Newton's error after this step is |F''| step^2 / (2 F'), F'' measured
+            # between the last two iterates; below the tolerance the step is taken
+            # without a new evaluation (f_l, f_r follow to first order, an error of
+            # the same size) unless a yield point, where F' jumps, lies in between
+            step = P_new - P
+            curvature = abs(dF - dF_prev) / abs(P - P_prev)
+            if (0.5 * curvature * step * step <= 0.1 * tolerance * dF
+                    and not _kink_between(side_l, P_prev, P_new)
+                    and not _kink_between(side_r, P_prev, P_new)):
+                fl += dfl * step
+                fr += dfr * step
+                P = P_new
+                converged = True
+                evaluated = True
+                break
+        P_prev = P
+        dF_prev = dF
         if not (lo < P_new < hi) and not lo_known:
-            f_lo, df_lo, fl_v, fr_v = _residual(side_l, side_r, du, p_v)
+            f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual(side_l, side_r, du, p_v)
             if not math.isfinite(f_lo):
                 return _failure(INVALID_STATE, iterations)
             if f_lo >= 0.0:
@@ -231,7 +268,7 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
     if not converged:
         return _failure(NOT_CONVERGED, iterations)
     if not evaluated:
-        F, dF, fl, fr = _residual(side_l, side_r, du, P)
+        F, dF, fl, fr, dfl, dfr = _residual(side_l, side_r, du, P)
     u_star = 0.5 * ((u_l - fl) + (u_r + fr))
     v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, P)
     v_right, c_right, kind_right, w_right, b, c, d = side_waves(side_r, P)

@@ -15,22 +15,14 @@ from numba import njit
 
 from ..eos import JIT, lagrangian_sound_speed
 from ..riemann.exact import (
+    INVALID_STATE,
     OK,
-    R_C_LEFT,
-    R_C_RIGHT,
-    R_KIND_LEFT,
-    R_KIND_RIGHT,
-    R_STATUS,
-    R_U_LEFT,
-    R_U_RIGHT,
-    R_V_LEFT,
-    R_V_RIGHT,
-    R_W_LEFT,
-    R_W_RIGHT,
-    solve_node,
+    free_border,
     solve_side_given_pressure,
     solve_side_given_velocity,
+    state_is_valid,
 )
+from ..riemann.wavecurves import side_state
 from ..riemann.wavecurves import SHOCK
 from .grid import BC_PRESSURE, BC_TRANSMISSIVE, BC_VACUUM
 
@@ -57,14 +49,13 @@ def table_value(table, t):
 
 @njit(**JIT)
 def free_surface(params, row, V, u, P, sign):
-    """The material's border next to a vacuum (3.15): (status, u*, V*, C*, W, kind)."""
-    if sign > 0:
-        res = solve_node(params, -1, math.nan, math.nan, math.nan, row, V, u, P, 0.0, math.nan)
-        return (res[R_STATUS], res[R_U_RIGHT], res[R_V_RIGHT], res[R_C_RIGHT], res[R_W_RIGHT],
-                res[R_KIND_RIGHT])
-    res = solve_node(params, row, V, u, P, -1, math.nan, math.nan, math.nan, 0.0, math.nan)
-    return (res[R_STATUS], res[R_U_LEFT], res[R_V_LEFT], res[R_C_LEFT], res[R_W_LEFT],
-            res[R_KIND_LEFT])
+    """The material's border next to a vacuum (3.15): (status, u*, V*, C*, W, kind).
+
+    ``sign`` (float) is +1.0 when the material lies right of the node, -1.0 left."""
+    if not state_is_valid(params, row, V, u, P):
+        return INVALID_STATE, math.nan, math.nan, math.nan, math.nan, 0
+    u_star, v_star, c_star, w, kind = free_border(side_state(params, row, V, P), u, sign)
+    return OK, u_star, v_star, c_star, w, kind
 
 
 @njit(**JIT)

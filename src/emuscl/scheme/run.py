@@ -26,8 +26,10 @@ M_CRACKED_MIN_P = 0
 @njit(**JIT)
 def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, faces,
                  t, t_target, cfl, order, eps, events, n_events, diag, steps_out,
-                 probe_nodes, probe_sides, check_geometry, monitor):
+                 probe_nodes, probe_sides, check_geometry, monitor, threads):
     """Step from t towards t_target. Returns (status, t, steps taken, events stored).
+
+    ``threads``: None for one thread, else the parallel loops (see :func:`advance`).
 
     Stops early when ``steps_out`` is full or fewer than one step's worth of event rows
     remain in ``events``. The returned t is exactly t_target when it was reached.
@@ -41,7 +43,7 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
         dt_max = t_target - t
         status, dt, new_events = advance(params, cell_f, cell_i, node_f, node_i, bc_kind,
                                          bc_left, bc_right, faces, t, dt_max, cfl, order, eps,
-                                         events[n_events:], diag)
+                                         events[n_events:], diag, threads)
         if status != STEP_OK:
             break
         if check_geometry:

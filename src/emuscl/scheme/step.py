@@ -93,38 +93,50 @@ def _face_ok(params, row, V, P):
     return P > minimum_pressure(params, row)
 
 
-@njit(**PJIT)
+@njit(**JIT)
+def _reconstruct_cell(params, cell_f, cell_i, faces, j):
+    """Face states (5.2a,b) of cell j; a cell whose faces would leave its EOS falls back
+    to zero slopes."""
+    row = cell_i[CI_ROW, j]
+    V = cell_f[C_V, j]
+    u = cell_f[C_U, j]
+    P = cell_f[C_P, j]
+    dV = cell_f[C_SV, j]
+    du = cell_f[C_SU, j]
+    dP = cell_f[C_SP, j]
+    pl = P - 0.5 * dP
+    pr = P + 0.5 * dP
+    vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
+    vr = face_volume(params, row, V, P, dV, pr, 0.5) if dP != 0.0 or dV != 0.0 else V
+    if not (_face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)):
+        cell_f[C_SV, j] = 0.0
+        cell_f[C_SU, j] = 0.0
+        cell_f[C_SP, j] = 0.0
+        vl = V
+        vr = V
+        pl = P
+        pr = P
+        du = 0.0
+    faces[F_VL, j] = vl
+    faces[F_UL, j] = u - 0.5 * du
+    faces[F_PL, j] = pl
+    faces[F_VR, j] = vr
+    faces[F_UR, j] = u + 0.5 * du
+    faces[F_PR, j] = pr
+
+
+@njit(**JIT)
 def reconstruct_faces(params, cell_f, cell_i, faces):
-    """Face states (5.2a,b) of every cell; a cell whose faces would leave its EOS falls
-    back to zero slopes."""
-    n = cell_f.shape[1]
-    for j in prange(n):
-        row = cell_i[CI_ROW, j]
-        V = cell_f[C_V, j]
-        u = cell_f[C_U, j]
-        P = cell_f[C_P, j]
-        dV = cell_f[C_SV, j]
-        du = cell_f[C_SU, j]
-        dP = cell_f[C_SP, j]
-        pl = P - 0.5 * dP
-        pr = P + 0.5 * dP
-        vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
-        vr = face_volume(params, row, V, P, dV, pr, 0.5) if dP != 0.0 or dV != 0.0 else V
-        if not (_face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)):
-            cell_f[C_SV, j] = 0.0
-            cell_f[C_SU, j] = 0.0
-            cell_f[C_SP, j] = 0.0
-            vl = V
-            vr = V
-            pl = P
-            pr = P
-            du = 0.0
-        faces[F_VL, j] = vl
-        faces[F_UL, j] = u - 0.5 * du
-        faces[F_PL, j] = pl
-        faces[F_VR, j] = vr
-        faces[F_UR, j] = u + 0.5 * du
-        faces[F_PR, j] = pr
+    """Face states (5.2a,b) of every cell."""
+    for j in range(cell_f.shape[1]):
+        _reconstruct_cell(params, cell_f, cell_i, faces, j)
+
+
+@njit(**PJIT)
+def reconstruct_faces_parallel(params, cell_f, cell_i, faces):
+    """:func:`reconstruct_faces` over threads."""
+    for j in prange(cell_f.shape[1]):
+        _reconstruct_cell(params, cell_f, cell_i, faces, j)
 
 
 @njit(**JIT)
@@ -154,18 +166,31 @@ def _record_event(events, n_events, node, kind, cause):
     return n_events
 
 
-@njit(**PJIT)
+@njit(**JIT)
 def solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, diag):
     """Riemann problems at nodes 1..n-1 with vacuum opening and closing.
 
-    The nodes are independent (a parallel loop); failures and vacuum events are
-    flagged per node and gathered afterwards in node order, so the outcome does not
+    The nodes are independent; failures and vacuum events are flagged per node and
+    gathered afterwards in node order (:func:`_gather_nodes`), so the outcome does not
     depend on the number of threads. Returns (status, number of events)."""
-    n_nodes = node_f.shape[1]
-    for i in prange(1, n_nodes - 1):
+    for i in range(1, node_f.shape[1] - 1):
         _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i)
+    return _gather_nodes(node_i, events, diag)
+
+
+@njit(**PJIT)
+def solve_interior_nodes_parallel(params, cell_i, node_f, node_i, faces, eps, events, diag):
+    """:func:`solve_interior_nodes` over threads."""
+    for i in prange(1, node_f.shape[1] - 1):
+        _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i)
+    return _gather_nodes(node_i, events, diag)
+
+
+@njit(**JIT)
+def _gather_nodes(node_i, events, diag):
+    """The first failed node, else the vacuum events in node order."""
     n_events = 0
-    for i in range(1, n_nodes - 1):
+    for i in range(1, node_i.shape[1] - 1):
         if node_i[NI_STATUS, i] != OK:
             diag[D_INDEX] = i
             diag[D_WHAT] = 0
@@ -195,8 +220,8 @@ def _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i):
     node_f[N_PV, i] = p_v
     gap = node_f[N_XP, i] - node_f[N_XM, i]
     if node_i[NI_VAC, i] != 0 and gap > eps:
-        status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, -1)
-        status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, 1)
+        status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, -1.0)
+        status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, 1.0)
         if status_l != OK or status_r != OK:
             node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
             return
@@ -239,22 +264,20 @@ def _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i):
 
 @njit(**JIT)
 def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t, eps,
-                   right_end, order, events, n_events):
-    """Solve node 0 (``right_end`` False) or node n; set its star values and derivatives.
-
-    Returns (status, number of events)."""
+                   sign, order, events, n_events):
+    """Solve node 0 (``sign`` +1.0: the material lies right of it) or node n (-1.0); set
+    its star values and derivatives. Returns (status, number of events)."""
     n = cell_f.shape[1]
+    right_end = sign < 0.0
     if right_end:
         i = n
         j = n - 1
-        sign = -1
         V = faces[F_VR, j]
         u = faces[F_UR, j]
         P = faces[F_PR, j]
     else:
         i = 0
         j = 0
-        sign = 1
         V = faces[F_VL, j]
         u = faces[F_UL, j]
         P = faces[F_PL, j]
@@ -348,9 +371,9 @@ def interior_derivatives(cell_f, node_f, node_i, order):
         dp_dr_r = cell_f[C_SP, jr] / cell_f[C_DM, jr]
         if node_i[NI_VAC, i] != 0:
             node_f[N_UTM, i] = border_velocity_derivative(
-                node_i[NI_KM, i], node_f[N_WM, i], node_f[N_CM, i], du_dr_l, dp_dr_l, -1)
+                node_i[NI_KM, i], node_f[N_WM, i], node_f[N_CM, i], du_dr_l, dp_dr_l, -1.0)
             node_f[N_UTP, i] = border_velocity_derivative(
-                node_i[NI_KP, i], node_f[N_WP, i], node_f[N_CP, i], du_dr_r, dp_dr_r, 1)
+                node_i[NI_KP, i], node_f[N_WP, i], node_f[N_CP, i], du_dr_r, dp_dr_r, 1.0)
             node_f[N_PTM, i] = 0.0
             node_f[N_PTP, i] = 0.0
         else:
@@ -400,18 +423,31 @@ def accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
             node_i[NI_TB, i] = 1
 
 
-@njit(**PJIT)
+@njit(**JIT)
 def update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
     """Conservative update (5.1), cell pressures (5.4)-(5.6), node positions (5.7)."""
-    n = cell_f.shape[1]
-    for j in prange(n):
+    for j in range(cell_f.shape[1]):
         flags[j] = _update_cell(params, cell_f, cell_i, node_f, dt, j)
-    for j in range(n):
+    return _move_nodes(cell_f, node_f, dt, diag, flags)
+
+
+@njit(**PJIT)
+def update_cells_parallel(params, cell_f, cell_i, node_f, dt, diag, flags):
+    """:func:`update_cells` over threads."""
+    for j in prange(cell_f.shape[1]):
+        flags[j] = _update_cell(params, cell_f, cell_i, node_f, dt, j)
+    return _move_nodes(cell_f, node_f, dt, diag, flags)
+
+
+@njit(**JIT)
+def _move_nodes(cell_f, node_f, dt, diag, flags):
+    """The first failed cell, else the node positions (5.7) moved."""
+    for j in range(cell_f.shape[1]):
         if flags[j] != 0:
             diag[D_INDEX] = j
             diag[D_WHAT] = 1
             return STEP_NONFINITE
-    for i in prange(node_f.shape[1]):
+    for i in range(node_f.shape[1]):
         node_f[N_XM, i] += node_f[N_AUM, i] * dt
         node_f[N_XP, i] += node_f[N_AUP, i] * dt
     return STEP_OK
@@ -452,66 +488,89 @@ def _van_leer(raw, back, forward):
     return magnitude if raw > 0.0 else -magnitude
 
 
-@njit(**PJIT)
+@njit(**JIT)
+def _cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, j):
+    """Slopes of cell j, see :func:`new_slopes`."""
+    n = cell_f.shape[1]
+    vac_left = node_i[NI_VAC, j] != 0
+    vac_right = node_i[NI_VAC, j + 1] != 0
+    if j == 0 or j == n - 1 or (vac_left and vac_right):
+        cell_f[C_SV, j] = 0.0
+        cell_f[C_SU, j] = 0.0
+        cell_f[C_SP, j] = 0.0
+        return
+    row = cell_i[CI_ROW, j]
+    raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
+    raw_p = node_f[N_APM, j + 1] - node_f[N_APP, j]
+    back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
+    forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
+    back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]
+    forward_p = cell_f[C_P, j + 1] - cell_f[C_P, j]
+    back_v = cell_f[C_V, j] - cell_f[C_V, j - 1]
+    forward_v = cell_f[C_V, j + 1] - cell_f[C_V, j]
+    if vac_left:
+        back_u, back_p, back_v = forward_u, forward_p, forward_v
+    elif vac_right:
+        forward_u, forward_p, forward_v = back_u, back_p, back_v
+    du = _van_leer(raw_u, back_u, forward_u)
+    dp = _van_leer(raw_p, back_p, forward_p)
+    dv = 0.0
+    if int(params[row, PHASE]) == GAS:
+        raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
+        dv = _van_leer(raw_v, back_v, forward_v)
+    V = cell_f[C_V, j]
+    v_v = threshold_volume(params, row, V, cell_f[C_P, j])
+    bound = V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt
+    du = min(du, bound)
+    cell_f[C_SV, j] = dv
+    cell_f[C_SU, j] = du
+    cell_f[C_SP, j] = dp
+
+
+@njit(**JIT)
 def new_slopes(params, cell_f, cell_i, node_i, node_f, dt):
     """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9).
 
     A cell next to a domain end has zero slopes. A cell next to an open vacuum has no
     neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
     other neighbour for both sides (a one-sided limiter), and zero if it has none."""
-    n = cell_f.shape[1]
-    for j in prange(n):
-        vac_left = node_i[NI_VAC, j] != 0
-        vac_right = node_i[NI_VAC, j + 1] != 0
-        if j == 0 or j == n - 1 or (vac_left and vac_right):
-            cell_f[C_SV, j] = 0.0
-            cell_f[C_SU, j] = 0.0
-            cell_f[C_SP, j] = 0.0
-            continue
-        row = cell_i[CI_ROW, j]
-        raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
-        raw_p = node_f[N_APM, j + 1] - node_f[N_APP, j]
-        back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
-        forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
-        back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]
-        forward_p = cell_f[C_P, j + 1] - cell_f[C_P, j]
-        back_v = cell_f[C_V, j] - cell_f[C_V, j - 1]
-        forward_v = cell_f[C_V, j + 1] - cell_f[C_V, j]
-        if vac_left:
-            back_u, back_p, back_v = forward_u, forward_p, forward_v
-        elif vac_right:
-            forward_u, forward_p, forward_v = back_u, back_p, back_v
-        du = _van_leer(raw_u, back_u, forward_u)
-        dp = _van_leer(raw_p, back_p, forward_p)
-        dv = 0.0
-        if int(params[row, PHASE]) == GAS:
-            raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
-            dv = _van_leer(raw_v, back_v, forward_v)
-        V = cell_f[C_V, j]
-        v_v = threshold_volume(params, row, V, cell_f[C_P, j])
-        bound = V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt
-        du = min(du, bound)
-        cell_f[C_SV, j] = dv
-        cell_f[C_SU, j] = du
-        cell_f[C_SP, j] = dp
+    for j in range(cell_f.shape[1]):
+        _cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, j)
+
+
+@njit(**PJIT)
+def new_slopes_parallel(params, cell_f, cell_i, node_i, node_f, dt):
+    """:func:`new_slopes` over threads."""
+    for j in prange(cell_f.shape[1]):
+        _cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, j)
 
 
 @njit(**JIT)
 def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, faces,
-            t, dt_max, cfl, order, eps, events, diag):
-    """One step from t. Returns (status, dt, number of events)."""
-    reconstruct_faces(params, cell_f, cell_i, faces)
-    status, n_events = solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, diag)
+            t, dt_max, cfl, order, eps, events, diag, threads):
+    """One step from t. Returns (status, dt, number of events).
+
+    ``threads`` None steps on one thread; an int (the count set by
+    ``numba.set_num_threads``) uses the parallel loops. Numba prunes the other branch by
+    the argument's type, so the parallel kernels are compiled only when used."""
+    if threads is None:
+        reconstruct_faces(params, cell_f, cell_i, faces)
+        status, n_events = solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps,
+                                                events, diag)
+    else:
+        reconstruct_faces_parallel(params, cell_f, cell_i, faces)
+        status, n_events = solve_interior_nodes_parallel(params, cell_i, node_f, node_i, faces,
+                                                         eps, events, diag)
     if status != STEP_OK:
         return status, 0.0, n_events
     status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[0],
-                                      bc_left, t, eps, False, order, events, n_events)
+                                      bc_left, t, eps, 1.0, order, events, n_events)
     if status != STEP_OK:
         diag[D_INDEX] = 0
         diag[D_WHAT] = 0
         return status, 0.0, n_events
     status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[1],
-                                      bc_right, t, eps, True, order, events, n_events)
+                                      bc_right, t, eps, -1.0, order, events, n_events)
     if status != STEP_OK:
         diag[D_INDEX] = node_f.shape[1] - 1
         diag[D_WHAT] = 0
@@ -523,9 +582,15 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
     time_average_nodes(node_f, node_i, dt)
     accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
     # faces are rebuilt at the next step: their first row serves as the per-cell flags
-    status = update_cells(params, cell_f, cell_i, node_f, dt, diag, faces[0])
+    if threads is None:
+        status = update_cells(params, cell_f, cell_i, node_f, dt, diag, faces[0])
+    else:
+        status = update_cells_parallel(params, cell_f, cell_i, node_f, dt, diag, faces[0])
     if status != STEP_OK:
         return status, dt, n_events
     if order == 2:
-        new_slopes(params, cell_f, cell_i, node_i, node_f, dt)
+        if threads is None:
+            new_slopes(params, cell_f, cell_i, node_i, node_f, dt)
+        else:
+            new_slopes_parallel(params, cell_f, cell_i, node_i, node_f, dt)
     return STEP_OK, dt, n_events
