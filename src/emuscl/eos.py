@@ -24,6 +24,7 @@ weak waves.
 from __future__ import annotations
 
 import math
+import types
 
 from numba import njit
 
@@ -48,6 +49,27 @@ JIT = dict(cache=True, nogil=True, error_model="numpy")
 # Loops over all cells or nodes: parallel (prange) where emuscl asks for more than one
 # thread (numba.set_num_threads; see emuscl.simulation.PARALLEL_THRESHOLD).
 PJIT = dict(JIT, parallel=True)
+
+
+def loop_kernels(function):
+    """Compile a ``prange`` loop twice: on one thread (``JIT``, prange runs as range) and
+    over threads (``PJIT``). Returns (serial, parallel).
+
+    The parallel copy is a new function object named ``<name>_parallel`` with the same
+    code, so that Numba's cache (keyed on the qualified name, not on the ``parallel``
+    option) keeps the two apart; it is compiled only when a parallel run calls it. The
+    loop bodies are written inline: a per-cell call that passes the grid arrays costs
+    more than the body in a serial loop (reference counting).
+    """
+    name = function.__name__ + "_parallel"
+    code = function.__code__.replace(co_name=name,
+                                     co_qualname=function.__qualname__ + "_parallel")
+    twin = types.FunctionType(code, function.__globals__, name, function.__defaults__,
+                              function.__closure__)
+    twin.__qualname__ = function.__qualname__ + "_parallel"
+    twin.__doc__ = function.__doc__
+    twin.__module__ = function.__module__
+    return njit(**JIT)(function), njit(**PJIT)(twin)
 
 
 @njit(**JIT)

@@ -24,7 +24,7 @@ import math
 
 from numba import njit, prange
 
-from ..eos import JIT, PJIT, cell_pressure, curve_constants, curve_delta, minimum_pressure, water_volume
+from ..eos import JIT, cell_pressure, loop_kernels, curve_constants, curve_delta, minimum_pressure, water_volume
 from ..eos import clipped_tau, yield_deltas
 from ..materials import GAS, PHASE, SOLID, TB_K, WATER
 from ..riemann.exact import (
@@ -93,67 +93,39 @@ def _face_ok(params, row, V, P):
     return P > minimum_pressure(params, row)
 
 
-@njit(**JIT)
-def _reconstruct_cell(params, cell_f, cell_i, faces, j):
-    """Face states (5.2a,b) of cell j; a cell whose faces would leave its EOS falls back
-    to zero slopes."""
-    row = cell_i[CI_ROW, j]
-    V = cell_f[C_V, j]
-    u = cell_f[C_U, j]
-    P = cell_f[C_P, j]
-    dV = cell_f[C_SV, j]
-    du = cell_f[C_SU, j]
-    dP = cell_f[C_SP, j]
-    pl = P - 0.5 * dP
-    pr = P + 0.5 * dP
-    vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
-    vr = face_volume(params, row, V, P, dV, pr, 0.5) if dP != 0.0 or dV != 0.0 else V
-    if not (_face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)):
-        cell_f[C_SV, j] = 0.0
-        cell_f[C_SU, j] = 0.0
-        cell_f[C_SP, j] = 0.0
-        vl = V
-        vr = V
-        pl = P
-        pr = P
-        du = 0.0
-    faces[F_VL, j] = vl
-    faces[F_UL, j] = u - 0.5 * du
-    faces[F_PL, j] = pl
-    faces[F_VR, j] = vr
-    faces[F_UR, j] = u + 0.5 * du
-    faces[F_PR, j] = pr
-
-
-@njit(**JIT)
-def reconstruct_faces(params, cell_f, cell_i, faces):
-    """Face states (5.2a,b) of every cell."""
-    for j in range(cell_f.shape[1]):
-        _reconstruct_cell(params, cell_f, cell_i, faces, j)
-
-
-@njit(**PJIT)
-def reconstruct_faces_parallel(params, cell_f, cell_i, faces):
-    """:func:`reconstruct_faces` over threads."""
+def _reconstruct_faces(params, cell_f, cell_i, faces):
+    """Face states (5.2a,b) of every cell; a cell whose faces would leave its EOS falls
+    back to zero slopes."""
     for j in prange(cell_f.shape[1]):
-        _reconstruct_cell(params, cell_f, cell_i, faces, j)
+        row = cell_i[CI_ROW, j]
+        V = cell_f[C_V, j]
+        u = cell_f[C_U, j]
+        P = cell_f[C_P, j]
+        dV = cell_f[C_SV, j]
+        du = cell_f[C_SU, j]
+        dP = cell_f[C_SP, j]
+        pl = P - 0.5 * dP
+        pr = P + 0.5 * dP
+        vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
+        vr = face_volume(params, row, V, P, dV, pr, 0.5) if dP != 0.0 or dV != 0.0 else V
+        if not (_face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)):
+            cell_f[C_SV, j] = 0.0
+            cell_f[C_SU, j] = 0.0
+            cell_f[C_SP, j] = 0.0
+            vl = V
+            vr = V
+            pl = P
+            pr = P
+            du = 0.0
+        faces[F_VL, j] = vl
+        faces[F_UL, j] = u - 0.5 * du
+        faces[F_PL, j] = pl
+        faces[F_VR, j] = vr
+        faces[F_UR, j] = u + 0.5 * du
+        faces[F_PR, j] = pr
 
 
-@njit(**JIT)
-def _store_node(node_f, node_i, i, res):
-    node_f[N_USM, i] = res[R_U_LEFT]
-    node_f[N_USP, i] = res[R_U_RIGHT]
-    node_f[N_PSM, i] = res[R_P]
-    node_f[N_PSP, i] = res[R_P]
-    node_f[N_VM, i] = res[R_V_LEFT]
-    node_f[N_VP, i] = res[R_V_RIGHT]
-    node_f[N_CM, i] = res[R_C_LEFT]
-    node_f[N_CP, i] = res[R_C_RIGHT]
-    node_f[N_WM, i] = res[R_W_LEFT]
-    node_f[N_WP, i] = res[R_W_RIGHT]
-    node_i[NI_KM, i] = res[R_KIND_LEFT]
-    node_i[NI_KP, i] = res[R_KIND_RIGHT]
-    node_i[NI_ITER, i] = res[R_ITERATIONS]
+reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
 
 
 @njit(**JIT)
@@ -166,24 +138,83 @@ def _record_event(events, n_events, node, kind, cause):
     return n_events
 
 
-@njit(**JIT)
-def solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, diag):
+def _solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, diag):
     """Riemann problems at nodes 1..n-1 with vacuum opening and closing.
 
-    The nodes are independent; failures and vacuum events are flagged per node and
-    gathered afterwards in node order (:func:`_gather_nodes`), so the outcome does not
-    depend on the number of threads. Returns (status, number of events)."""
-    for i in range(1, node_f.shape[1] - 1):
-        _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i)
-    return _gather_nodes(node_i, events, diag)
-
-
-@njit(**PJIT)
-def solve_interior_nodes_parallel(params, cell_i, node_f, node_i, faces, eps, events, diag):
-    """:func:`solve_interior_nodes` over threads."""
+    Each node sets its star values, NI_STATUS, and NI_EVENT (1 open, 2 close). The nodes
+    are independent; failures and vacuum events are gathered afterwards in node order
+    (:func:`_gather_nodes`), so the outcome does not depend on the number of threads.
+    Returns (status, number of events)."""
     for i in prange(1, node_f.shape[1] - 1):
-        _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i)
+        node_i[NI_EVENT, i] = 0
+        node_i[NI_STATUS, i] = OK
+        row_l = cell_i[CI_ROW, i - 1]
+        row_r = cell_i[CI_ROW, i]
+        vl = faces[F_VR, i - 1]
+        ul = faces[F_UR, i - 1]
+        pl = faces[F_PR, i - 1]
+        vr = faces[F_VL, i]
+        ur = faces[F_UL, i]
+        pr = faces[F_PL, i]
+        p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
+        node_f[N_PV, i] = p_v
+        gap = node_f[N_XP, i] - node_f[N_XM, i]
+        if node_i[NI_VAC, i] != 0 and gap > eps:
+            status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, -1.0)
+            status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, 1.0)
+            if status_l != OK or status_r != OK:
+                node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
+                continue
+            node_f[N_USM, i] = u_l
+            node_f[N_USP, i] = u_r
+            node_f[N_PSM, i] = 0.0
+            node_f[N_PSP, i] = 0.0
+            node_f[N_VM, i] = v_l
+            node_f[N_VP, i] = v_r
+            node_f[N_CM, i] = c_l
+            node_f[N_CP, i] = c_r
+            node_f[N_WM, i] = w_l
+            node_f[N_WP, i] = w_r
+            node_i[NI_KM, i] = k_l
+            node_i[NI_KP, i] = k_r
+            node_i[NI_ITER, i] = 0
+            continue
+        res = solve_node(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v, node_f[N_PGUESS, i])
+        if res[R_STATUS] != OK:
+            node_i[NI_STATUS, i] = res[R_STATUS]
+            continue
+        node_f[N_USM, i] = res[R_U_LEFT]
+        node_f[N_USP, i] = res[R_U_RIGHT]
+        node_f[N_PSM, i] = res[R_P]
+        node_f[N_PSP, i] = res[R_P]
+        node_f[N_VM, i] = res[R_V_LEFT]
+        node_f[N_VP, i] = res[R_V_RIGHT]
+        node_f[N_CM, i] = res[R_C_LEFT]
+        node_f[N_CP, i] = res[R_C_RIGHT]
+        node_f[N_WM, i] = res[R_W_LEFT]
+        node_f[N_WP, i] = res[R_W_RIGHT]
+        node_i[NI_KM, i] = res[R_KIND_LEFT]
+        node_i[NI_KP, i] = res[R_KIND_RIGHT]
+        node_i[NI_ITER, i] = res[R_ITERATIONS]
+        if res[R_VACUUM] != 0:
+            if node_i[NI_VAC, i] == 0:
+                node_i[NI_VAC, i] = 1
+                node_i[NI_CAUSE, i] = 1 if node_i[NI_TB, i] == 1 else 0
+                if node_i[NI_TB, i] == 1:
+                    node_i[NI_TB, i] = 2
+                if int(params[row_l, PHASE]) == SOLID and int(params[row_r, PHASE]) == SOLID:
+                    node_i[NI_CRACKED, i] = 1
+                node_i[NI_EVENT, i] = 1
+        elif node_i[NI_VAC, i] != 0:
+            # closed: the slabs move together from now on; the residual offset
+            # (below epsilon) stays, so every slab keeps width = V dm exactly
+            node_i[NI_VAC, i] = 0
+            node_i[NI_CAUSE, i] = 0
+            node_i[NI_EVENT, i] = 2
     return _gather_nodes(node_i, events, diag)
+
+
+solve_interior_nodes, solve_interior_nodes_parallel = loop_kernels(_solve_interior_nodes)
 
 
 @njit(**JIT)
@@ -199,67 +230,6 @@ def _gather_nodes(node_i, events, diag):
             kind = 1 if node_i[NI_EVENT, i] == 1 else 0
             n_events = _record_event(events, n_events, i, kind, node_i[NI_CAUSE, i])
     return STEP_OK, n_events
-
-
-@njit(**JIT)
-def _solve_interior_node(params, cell_i, node_f, node_i, faces, eps, i):
-    """One node: sets its star values, NI_STATUS, and NI_EVENT (1 open, 2 close)."""
-    node_i[NI_EVENT, i] = 0
-    node_i[NI_STATUS, i] = OK
-    jl = i - 1
-    jr = i
-    row_l = cell_i[CI_ROW, jl]
-    row_r = cell_i[CI_ROW, jr]
-    vl = faces[F_VR, jl]
-    ul = faces[F_UR, jl]
-    pl = faces[F_PR, jl]
-    vr = faces[F_VL, jr]
-    ur = faces[F_UL, jr]
-    pr = faces[F_PL, jr]
-    p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
-    node_f[N_PV, i] = p_v
-    gap = node_f[N_XP, i] - node_f[N_XM, i]
-    if node_i[NI_VAC, i] != 0 and gap > eps:
-        status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, -1.0)
-        status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, 1.0)
-        if status_l != OK or status_r != OK:
-            node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
-            return
-        node_f[N_USM, i] = u_l
-        node_f[N_USP, i] = u_r
-        node_f[N_PSM, i] = 0.0
-        node_f[N_PSP, i] = 0.0
-        node_f[N_VM, i] = v_l
-        node_f[N_VP, i] = v_r
-        node_f[N_CM, i] = c_l
-        node_f[N_CP, i] = c_r
-        node_f[N_WM, i] = w_l
-        node_f[N_WP, i] = w_r
-        node_i[NI_KM, i] = k_l
-        node_i[NI_KP, i] = k_r
-        node_i[NI_ITER, i] = 0
-        return
-    res = solve_node(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v, node_f[N_PGUESS, i])
-    if res[R_STATUS] != OK:
-        node_i[NI_STATUS, i] = res[R_STATUS]
-        return
-    _store_node(node_f, node_i, i, res)
-    if res[R_VACUUM] != 0:
-        if node_i[NI_VAC, i] == 0:
-            node_i[NI_VAC, i] = 1
-            node_i[NI_CAUSE, i] = 1 if node_i[NI_TB, i] == 1 else 0
-            if node_i[NI_TB, i] == 1:
-                node_i[NI_TB, i] = 2
-            if int(params[row_l, PHASE]) == SOLID and int(params[row_r, PHASE]) == SOLID:
-                node_i[NI_CRACKED, i] = 1
-            node_i[NI_EVENT, i] = 1
-    else:
-        if node_i[NI_VAC, i] != 0:
-            # closed: the slabs move together from now on; the residual offset
-            # (below epsilon) stays, so every slab keeps width = V dm exactly
-            node_i[NI_VAC, i] = 0
-            node_i[NI_CAUSE, i] = 0
-            node_i[NI_EVENT, i] = 2
 
 
 @njit(**JIT)
@@ -352,11 +322,10 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
     return STEP_OK, n_events
 
 
-@njit(**JIT)
-def interior_derivatives(cell_f, node_f, node_i, order):
+def _interior_derivatives(cell_f, node_f, node_i, order):
     """GRP time derivatives (4.4)-(4.7) at nodes 1..n-1 (zero for order 1)."""
     n_nodes = node_f.shape[1]
-    for i in range(1, n_nodes - 1):
+    for i in prange(1, n_nodes - 1):
         if order != 2:
             node_f[N_UTM, i] = 0.0
             node_f[N_UTP, i] = 0.0
@@ -386,17 +355,18 @@ def interior_derivatives(cell_f, node_f, node_i, order):
             node_f[N_PTP, i] = dp_dt
 
 
-@njit(**JIT)
-def time_average_nodes(node_f, node_i, dt):
+interior_derivatives, interior_derivatives_parallel = loop_kernels(_interior_derivatives)
+
+
+def _time_average_nodes(node_f, node_i, dt):
     """<u>, <P> (5.1d,e) and <V> (V_t = -P_t/C*^2 along the node) on both sides.
 
     The next step's root-finder starts at each closed interior node from the GRP's
     prediction P* + dt (dP/dt)* of its pressure at the end of this step."""
     n_nodes = node_f.shape[1]
-    for i in range(1, n_nodes - 1):
-        if node_i[NI_VAC, i] == 0:
+    for i in prange(n_nodes):
+        if 0 < i < n_nodes - 1 and node_i[NI_VAC, i] == 0:
             node_f[N_PGUESS, i] = node_f[N_PSM, i] + dt * node_f[N_PTM, i]
-    for i in range(n_nodes):
         node_f[N_AUM, i] = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
         node_f[N_AUP, i] = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
         node_f[N_APM, i] = node_f[N_PSM, i] + 0.5 * dt * node_f[N_PTM, i]
@@ -405,6 +375,9 @@ def time_average_nodes(node_f, node_i, dt):
         cp = node_f[N_CP, i]
         node_f[N_AVM, i] = node_f[N_VM, i] - (0.5 * dt * node_f[N_PTM, i] / (cm * cm) if cm > 0.0 else 0.0)
         node_f[N_AVP, i] = node_f[N_VP, i] - (0.5 * dt * node_f[N_PTP, i] / (cp * cp) if cp > 0.0 else 0.0)
+
+
+time_average_nodes, time_average_nodes_parallel = loop_kernels(_time_average_nodes)
 
 
 @njit(**JIT)
@@ -423,20 +396,35 @@ def accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
             node_i[NI_TB, i] = 1
 
 
-@njit(**JIT)
-def update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
-    """Conservative update (5.1), cell pressures (5.4)-(5.6), node positions (5.7)."""
-    for j in range(cell_f.shape[1]):
-        flags[j] = _update_cell(params, cell_f, cell_i, node_f, dt, j)
-    return _move_nodes(cell_f, node_f, dt, diag, flags)
+def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
+    """Conservative update (5.1), cell pressures (5.4)-(5.6), node positions (5.7).
 
-
-@njit(**PJIT)
-def update_cells_parallel(params, cell_f, cell_i, node_f, dt, diag, flags):
-    """:func:`update_cells` over threads."""
+    ``flags[j]`` becomes 1 where cell j would leave its EOS (the cell is then kept)."""
     for j in prange(cell_f.shape[1]):
-        flags[j] = _update_cell(params, cell_f, cell_i, node_f, dt, j)
+        row = cell_i[CI_ROW, j]
+        lam = dt / cell_f[C_DM, j]
+        u_left = node_f[N_AUP, j]
+        u_right = node_f[N_AUM, j + 1]
+        p_left = node_f[N_APP, j]
+        p_right = node_f[N_APM, j + 1]
+        V_old = cell_f[C_V, j]
+        V_new = V_old + lam * (u_right - u_left)
+        u_new = cell_f[C_U, j] - lam * (p_right - p_left)
+        E_new = cell_f[C_E, j] - lam * (u_right * p_right - u_left * p_left)
+        P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new, E_new)
+        if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
+            flags[j] = 1
+            continue
+        flags[j] = 0
+        cell_f[C_V, j] = V_new
+        cell_f[C_U, j] = u_new
+        cell_f[C_E, j] = E_new
+        cell_f[C_P, j] = P_new
+        cell_f[C_TAU, j] = tau_new
     return _move_nodes(cell_f, node_f, dt, diag, flags)
+
+
+update_cells, update_cells_parallel = loop_kernels(_update_cells)
 
 
 @njit(**JIT)
@@ -454,29 +442,6 @@ def _move_nodes(cell_f, node_f, dt, diag, flags):
 
 
 @njit(**JIT)
-def _update_cell(params, cell_f, cell_i, node_f, dt, j):
-    row = cell_i[CI_ROW, j]
-    lam = dt / cell_f[C_DM, j]
-    u_left = node_f[N_AUP, j]
-    u_right = node_f[N_AUM, j + 1]
-    p_left = node_f[N_APP, j]
-    p_right = node_f[N_APM, j + 1]
-    V_old = cell_f[C_V, j]
-    V_new = V_old + lam * (u_right - u_left)
-    u_new = cell_f[C_U, j] - lam * (p_right - p_left)
-    E_new = cell_f[C_E, j] - lam * (u_right * p_right - u_left * p_left)
-    P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new, E_new)
-    if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
-        return 1
-    cell_f[C_V, j] = V_new
-    cell_f[C_U, j] = u_new
-    cell_f[C_E, j] = E_new
-    cell_f[C_P, j] = P_new
-    cell_f[C_TAU, j] = tau_new
-    return 0
-
-
-@njit(**JIT)
 def _van_leer(raw, back, forward):
     """Van Leer's monotonicity algorithm (5.8)."""
     if not (raw > 0.0 and back > 0.0 and forward > 0.0) and not (
@@ -488,61 +453,50 @@ def _van_leer(raw, back, forward):
     return magnitude if raw > 0.0 else -magnitude
 
 
-@njit(**JIT)
-def _cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, j):
-    """Slopes of cell j, see :func:`new_slopes`."""
-    n = cell_f.shape[1]
-    vac_left = node_i[NI_VAC, j] != 0
-    vac_right = node_i[NI_VAC, j + 1] != 0
-    if j == 0 or j == n - 1 or (vac_left and vac_right):
-        cell_f[C_SV, j] = 0.0
-        cell_f[C_SU, j] = 0.0
-        cell_f[C_SP, j] = 0.0
-        return
-    row = cell_i[CI_ROW, j]
-    raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
-    raw_p = node_f[N_APM, j + 1] - node_f[N_APP, j]
-    back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
-    forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
-    back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]
-    forward_p = cell_f[C_P, j + 1] - cell_f[C_P, j]
-    back_v = cell_f[C_V, j] - cell_f[C_V, j - 1]
-    forward_v = cell_f[C_V, j + 1] - cell_f[C_V, j]
-    if vac_left:
-        back_u, back_p, back_v = forward_u, forward_p, forward_v
-    elif vac_right:
-        forward_u, forward_p, forward_v = back_u, back_p, back_v
-    du = _van_leer(raw_u, back_u, forward_u)
-    dp = _van_leer(raw_p, back_p, forward_p)
-    dv = 0.0
-    if int(params[row, PHASE]) == GAS:
-        raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
-        dv = _van_leer(raw_v, back_v, forward_v)
-    V = cell_f[C_V, j]
-    v_v = threshold_volume(params, row, V, cell_f[C_P, j])
-    bound = V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt
-    du = min(du, bound)
-    cell_f[C_SV, j] = dv
-    cell_f[C_SU, j] = du
-    cell_f[C_SP, j] = dp
-
-
-@njit(**JIT)
-def new_slopes(params, cell_f, cell_i, node_i, node_f, dt):
+def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt):
     """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9).
 
     A cell next to a domain end has zero slopes. A cell next to an open vacuum has no
     neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
     other neighbour for both sides (a one-sided limiter), and zero if it has none."""
-    for j in range(cell_f.shape[1]):
-        _cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, j)
+    n = cell_f.shape[1]
+    for j in prange(n):
+        vac_left = node_i[NI_VAC, j] != 0
+        vac_right = node_i[NI_VAC, j + 1] != 0
+        if j == 0 or j == n - 1 or (vac_left and vac_right):
+            cell_f[C_SV, j] = 0.0
+            cell_f[C_SU, j] = 0.0
+            cell_f[C_SP, j] = 0.0
+            continue
+        row = cell_i[CI_ROW, j]
+        raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
+        raw_p = node_f[N_APM, j + 1] - node_f[N_APP, j]
+        back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
+        forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
+        back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]
+        forward_p = cell_f[C_P, j + 1] - cell_f[C_P, j]
+        back_v = cell_f[C_V, j] - cell_f[C_V, j - 1]
+        forward_v = cell_f[C_V, j + 1] - cell_f[C_V, j]
+        if vac_left:
+            back_u, back_p, back_v = forward_u, forward_p, forward_v
+        elif vac_right:
+            forward_u, forward_p, forward_v = back_u, back_p, back_v
+        du = _van_leer(raw_u, back_u, forward_u)
+        dp = _van_leer(raw_p, back_p, forward_p)
+        dv = 0.0
+        if int(params[row, PHASE]) == GAS:
+            raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
+            dv = _van_leer(raw_v, back_v, forward_v)
+        V = cell_f[C_V, j]
+        v_v = threshold_volume(params, row, V, cell_f[C_P, j])
+        bound = V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt
+        du = min(du, bound)
+        cell_f[C_SV, j] = dv
+        cell_f[C_SU, j] = du
+        cell_f[C_SP, j] = dp
 
 
-@njit(**PJIT)
-def new_slopes_parallel(params, cell_f, cell_i, node_i, node_f, dt):
-    """:func:`new_slopes` over threads."""
-    for j in prange(cell_f.shape[1]):
-        _cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, j)
+new_slopes, new_slopes_parallel = loop_kernels(_new_slopes)
 
 
 @njit(**JIT)
@@ -575,11 +529,17 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
         diag[D_INDEX] = node_f.shape[1] - 1
         diag[D_WHAT] = 0
         return status, 0.0, n_events
-    interior_derivatives(cell_f, node_f, node_i, order)
+    if threads is None:
+        interior_derivatives(cell_f, node_f, node_i, order)
+    else:
+        interior_derivatives_parallel(cell_f, node_f, node_i, order)
     dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_max, eps)
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
-    time_average_nodes(node_f, node_i, dt)
+    if threads is None:
+        time_average_nodes(node_f, node_i, dt)
+    else:
+        time_average_nodes_parallel(node_f, node_i, dt)
     accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
     # faces are rebuilt at the next step: their first row serves as the per-cell flags
     if threads is None:

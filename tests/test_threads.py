@@ -1,0 +1,91 @@
+"""The parallel loops give the serial results bitwise; NUMBA_DISABLE_JIT runs the same code.
+
+``advance(..., threads)`` takes the serial loops for ``threads=None`` and the ``prange``
+loops otherwise (:func:`emuscl.simulation.use_threads`); the nodes and cells are
+independent and every reduction is serial in a fixed order, so any thread count must give
+the same bits. Pure-Python mode (``NUMBA_DISABLE_JIT=1``) is the debugging path.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from emuscl.deck import load_deck, parse_deck
+from emuscl.simulation import Simulation
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SOD = """
+title = "Sod"
+[run]
+t_end = {t_end}
+cfl = 0.9
+[[layers]]
+material = "air"
+x = [0.0, 0.5]
+cells = {half}
+state = {{ rho = 1.0, u = 0.0, p = 1.0 }}
+[[layers]]
+material = "air"
+x = [0.5, 1.0]
+cells = {half}
+state = {{ rho = 0.125, u = 0.0, p = 0.1 }}
+"""
+
+
+def _run(problem, threads, monkeypatch, max_steps=None):
+    monkeypatch.setenv("EMUSCL_THREADS", str(threads))
+    sim = Simulation(problem)
+    sim.run(None, progress=False, max_steps=max_steps)
+    return sim
+
+
+@pytest.mark.parametrize("problem", ["sod", "explosion"])
+def test_two_threads_give_the_serial_bits(problem, monkeypatch):
+    if problem == "sod":
+        deck = parse_deck(SOD.format(t_end=0.2, half=300), "sod.toml", ROOT)
+        steps = None
+    else:  # fracture, cavitation, vacuum opening and closing, all boundary kinds used
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            deck = load_deck(ROOT / "examples" / "explosion_steel_water_gas.toml")
+        steps = 6000
+    serial = _run(deck, 1, monkeypatch, steps)
+    parallel = _run(deck, 2, monkeypatch, steps)
+    assert serial.steps == parallel.steps
+    np.testing.assert_array_equal(serial.grid.cell_f, parallel.grid.cell_f)
+    np.testing.assert_array_equal(serial.grid.node_f, parallel.grid.node_f)
+    np.testing.assert_array_equal(serial.grid.node_i, parallel.grid.node_i)
+    assert serial.events == parallel.events
+    if problem == "explosion":
+        assert serial.events  # the comparison covered vacuum events
+
+
+_NO_JIT_SCRIPT = """
+import json, sys
+from pathlib import Path
+from emuscl.deck import parse_deck
+from emuscl.simulation import Simulation
+sim = Simulation(parse_deck(sys.argv[1], "sod.toml", Path.cwd()))
+sim.run(None, progress=False)
+print(json.dumps({"steps": sim.steps, "cells": sim.grid.cell_f[:4].tolist()}))
+"""
+
+
+def test_pure_python_mode_runs_the_same_scheme(monkeypatch):
+    text = SOD.format(t_end=0.05, half=20)
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1", EMUSCL_THREADS="1")
+    out = subprocess.run([sys.executable, "-c", _NO_JIT_SCRIPT, text], env=env, cwd=ROOT,
+                         capture_output=True, text=True, timeout=600, check=True)
+    python = json.loads(out.stdout.strip().splitlines()[-1])
+    jitted = _run(parse_deck(text, "sod.toml", ROOT), 1, monkeypatch)
+    assert python["steps"] == jitted.steps
+    # libm in Python and in LLVM may differ in the last bit of pow/log/exp
+    np.testing.assert_allclose(np.array(python["cells"]), jitted.grid.cell_f[:4],
+                               rtol=1e-12, atol=1e-15)
