@@ -170,9 +170,9 @@ def _gas_curve(side, P):
     if P <= p_s:
         if P <= 0.0:
             return -2.0 * v_s * c_s / (gamma - 1.0), math.inf
-        ratio = P / p_s
-        f = 2.0 * v_s * c_s / (gamma - 1.0) * math.expm1((gamma - 1.0) / (2.0 * gamma) * math.log(ratio))
-        c_star = c_s * ratio ** ((gamma + 1.0) / (2.0 * gamma))
+        log_ratio = math.log(P / p_s)
+        f = 2.0 * v_s * c_s / (gamma - 1.0) * math.expm1((gamma - 1.0) / (2.0 * gamma) * log_ratio)
+        c_star = c_s * math.exp((gamma + 1.0) / (2.0 * gamma) * log_ratio)
         return f, 1.0 / c_star
     w = c_s * math.sqrt(((gamma + 1.0) * P + (gamma - 1.0) * p_s) / (2.0 * gamma * p_s))
     dp = P - p_s
@@ -242,9 +242,9 @@ def side_waves(side, P):
         if P < p_s:
             if P <= 0.0:
                 return math.inf, 0.0, RAREFACTION, c_s, 0.0, 0.0, 0.0
-            ratio = P / p_s
-            v_star = v_s * ratio ** (-1.0 / gamma)
-            c_star = c_s * ratio ** ((gamma + 1.0) / (2.0 * gamma))
+            log_ratio = math.log(P / p_s)
+            v_star = v_s * math.exp(-log_ratio / gamma)
+            c_star = c_s * math.exp((gamma + 1.0) / (2.0 * gamma) * log_ratio)
             return v_star, c_star, RAREFACTION, c_s, c_star, 0.0, 0.0
         w = c_s * math.sqrt(((gamma + 1.0) * P + (gamma - 1.0) * p_s) / (2.0 * gamma * p_s))
         v_star = v_s - (P - p_s) / (w * w)
