@@ -8,7 +8,8 @@ the best of --repeat timed runs is kept):
    second order, on one thread (for problem (I) at 10^5 cells a fixed number of steps);
 2. the Riemann-solver floor: bare solve_node solves per second for the node states of
    the same runs, against the scheme's cell-updates per second, and the mean Newton
-   iterations per solve with the warm start (the previous step's P*);
+   iterations per solve with the warm start (the previous step's P* advanced by the
+   GRP's dP*/dt; a node with the same state on both sides counts 0);
 3. two threads against one at 10^5 cells (and that the results are bitwise equal);
 4. the explosion-steel-water-gas example to 2 ms warm, and cold (a fresh process with
    an empty Numba cache directory, so the JIT compilation is included);
@@ -203,6 +204,11 @@ def markdown(rows, floor, par, flag, grow, peers_md):
         lines.append(f"| {name} | {n} | {order} | {steps} | {wall:.3f} | {rate / 1e6:.2f} M | {its:.2f} |")
     lines += ["", "At 10^4 cells and above every case runs a fixed number of steps (300) from its "
               "initial state: the rate is per step, and the full end time would take minutes.", "",
+              "Each node's root-finder starts from its previous P* advanced by the GRP's "
+              "(dP/dt)* over the step; a node with the same state on both sides (a quiet "
+              "region) is solved without iterating and counts 0 iterations. One thread runs "
+              "the serial loop kernels; more threads run their prange twins, which Numba "
+              "compiles only when a run uses them.", "",
               "## The Riemann-solver floor (problem (I) states, 10^4 cells)", "",
               f"- bare node solves: {floor['solves_per_s'] / 1e6:.2f} M/s, "
               f"{floor['mean_iterations']:.2f} Newton iterations per solve with the warm start",
