@@ -46,6 +46,9 @@ INVALID_STATE = 2
  R_W_LEFT, R_W_RIGHT, R_KIND_LEFT, R_KIND_RIGHT, R_ITERATIONS) = range(14)
 
 MAX_ITERATIONS = 100
+# Relative jump between the two states below which Newton starts from the acoustic
+# estimate (error ~ jump^2, below the warm start's ~1e-7 of a smooth wave) not p_guess.
+WEAK_JUMP = 1e-4
 
 
 @njit(**JIT)
@@ -120,7 +123,9 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
     """Solve the Riemann problem between (V_l, u_l, P_l) and (V_r, u_r, P_r).
 
     ``p_v`` is the node's fracture/cavitation threshold (2.11); ``p_guess`` a starting
-    pressure (nan: the acoustic estimate), e.g. the node's P* of the previous step.
+    pressure (nan: the acoustic estimate), e.g. the node's P* of the previous step; it is
+    not used when the two states differ by less than ``WEAK_JUMP`` (relative), where
+    the acoustic estimate is closer.
     """
     has_left = row_l >= 0
     has_right = row_r >= 0
@@ -153,7 +158,10 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
     c_l = side_l[S_C]
     c_r = side_r[S_C]
     scale = max(abs(P_l), abs(P_r), abs(p_v), 1.0)
-    if math.isfinite(p_guess) and p_guess > p_v:
+    # the acoustic estimate errs by O(jump^2): between nearly equal states (a smooth
+    # region at second order) it beats any guess; otherwise start from p_guess
+    jump = (abs(P_r - P_l) + 0.5 * (c_l + c_r) * abs(du)) / scale
+    if math.isfinite(p_guess) and p_guess > p_v and jump > WEAK_JUMP:
         P = p_guess
     else:
         P = (c_r * P_l + c_l * P_r - c_l * c_r * du) / (c_l + c_r)
