@@ -9,7 +9,8 @@ the best of --repeat timed runs is kept):
 2. the Riemann-solver floor: bare solve_node solves per second for the node states of
    the same runs, against the scheme's cell-updates per second, and the mean Newton
    iterations per solve with the warm start (the previous step's P* advanced by the
-   GRP's dP*/dt; a node with the same state on both sides counts 0);
+   GRP's dP*/dt, or the acoustic estimate between nearly equal states; a node with the
+   same state on both sides counts 0);
 3. two threads against one at 10^5 cells (and that the results are bitwise equal);
 4. the explosion-steel-water-gas example to 2 ms warm, and cold (a fresh process with
    an empty Numba cache directory, so the JIT compilation is included);
@@ -143,13 +144,19 @@ def solver_floor(n, repeat):
 
 
 def parallel(n, repeat, steps):
-    results = {}
+    """One thread against two on Sod: interleaved runs (1, 2, 1, 2, ...) after a warm-up
+    of each, so that a change in the machine's load does not favour either; best of
+    ``repeat`` each."""
+    best, cells = {}, {}
     for threads in (1, 2):
-        sim, wall = timed_run(sod(n), repeat, max_steps=steps, threads=threads)
-        results[threads] = (wall, sim.grid.cell_f.copy())
-    same = np.array_equal(results[1][1], results[2][1])
-    return dict(one=results[1][0], two=results[2][0], speedup=results[1][0] / results[2][0],
-                bitwise=same)
+        timed_run(sod(n), 1, max_steps=2, threads=threads)  # compile or load each path
+    for _ in range(repeat):
+        for threads in (1, 2):
+            sim, wall = timed_run(sod(n), 1, max_steps=steps, threads=threads)
+            best[threads] = min(best.get(threads, wall), wall)
+            cells[threads] = sim.grid.cell_f.copy()
+    same = np.array_equal(cells[1], cells[2])
+    return dict(one=best[1], two=best[2], speedup=best[1] / best[2], bitwise=same)
 
 
 def flagship(repeat):
@@ -205,8 +212,10 @@ def markdown(rows, floor, par, flag, grow, peers_md):
     lines += ["", "At 10^4 cells and above every case runs a fixed number of steps (300) from its "
               "initial state: the rate is per step, and the full end time would take minutes.", "",
               "Each node's root-finder starts from its previous P* advanced by the GRP's "
-              "(dP/dt)* over the step; a node with the same state on both sides (a quiet "
-              "region) is solved without iterating and counts 0 iterations. One thread runs "
+              "(dP/dt)* over the step, or from the acoustic estimate where the two states "
+              "differ by less than 1e-4 (relative); a node with the same state on both "
+              "sides (a quiet region) is solved without iterating and counts 0 iterations. "
+              "An iteration is one evaluation of both wave curves. One thread runs "
               "the serial loop kernels; more threads run their prange twins, which Numba "
               "compiles only when a run uses them.", "",
               "## The Riemann-solver floor (problem (I) states, 10^4 cells)", "",
@@ -214,7 +223,7 @@ def markdown(rows, floor, par, flag, grow, peers_md):
               f"{floor['mean_iterations']:.2f} Newton iterations per solve with the warm start",
               f"- whole scheme: {floor['scheme_updates_per_s'] / 1e6:.2f} M cell-updates/s "
               f"({floor['scheme_updates_per_s'] / floor['solves_per_s']:.2f} of the floor; target >= 0.5)",
-              "", "## Two cores (Sod, 10^5 cells)", "",
+              "", "## Two cores (Sod, 10^5 cells, 300 steps, interleaved runs)", "",
               f"- one thread {par['one']:.2f} s, two threads {par['two']:.2f} s: "
               f"speed-up {par['speedup']:.2f} (target >= 1.7); results bitwise equal: {par['bitwise']}",
               "", "## The flagship example (explosion-steel-water-gas to 2 ms)", "",
@@ -247,7 +256,7 @@ def main(argv=None):
         return 0
     rows = throughput_table([1_000, 10_000, 100_000], args.repeat, 300)
     floor = solver_floor(10_000, args.repeat)
-    par = parallel(100_000, args.repeat, 100)
+    par = parallel(100_000, max(args.repeat, 3), 300)
     flag = flagship(args.repeat)
     grow = growth([1_000, 2_000, 4_000, 8_000, 16_000], 1)
     peers = ROOT / "benchmarks" / "results" / "peers.md"

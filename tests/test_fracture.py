@@ -206,3 +206,22 @@ def test_explosion_mesh_refinement_keeps_onset_times():
     tf, _, sf, cf = _first_events(fine)
     assert tf[np.argmax(sf)] == pytest.approx(tc[np.argmax(sc)], rel=0.10)
     assert tf[np.argmax(cf)] == pytest.approx(tc[np.argmax(cc)], rel=0.10)
+
+
+def test_narrow_open_vacuum_does_not_stall_the_step():
+    """The explosion example with 80 extra frames (as `emuscl verify` runs it).
+
+    Kernel bug (step.py, interior_derivatives): a cracked node whose vacuum the Riemann
+    problem kept open while it was narrower than epsilon (its gap at -epsilon/4 after a
+    closing step) kept the GRP accelerations (4.6) of its borders; over the CFL step they
+    closed it, so (5.12) cut every step to ~1e-17 s and the run never ended. Those
+    borders now move at their star velocities, which open the vacuum.
+    """
+    from emuscl.verify import _with_frames
+
+    problem = _with_frames(example("explosion_steel_water_gas"), 80)
+    sim = Simulation(problem)
+    ds = sim.run(None, progress=False, max_steps=40_000)
+    assert float(ds.time[-1]) == pytest.approx(problem.t_end, rel=1e-12)
+    # without the extra frames the run takes about 15,600 steps; the stall took millions
+    assert sim.steps < 20_000

@@ -26,7 +26,7 @@ from numba import njit, prange
 
 from ..eos import JIT, cell_pressure, loop_kernels, curve_constants, curve_delta, minimum_pressure, water_volume
 from ..eos import clipped_tau, yield_deltas
-from ..materials import GAS, PHASE, SOLID, TB_K, WATER
+from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
 from ..riemann.exact import (
     OK,
     R_C_LEFT,
@@ -322,8 +322,13 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
     return STEP_OK, n_events
 
 
-def _interior_derivatives(cell_f, node_f, node_i, order):
-    """GRP time derivatives (4.4)-(4.7) at nodes 1..n-1 (zero for order 1)."""
+def _interior_derivatives(cell_f, node_f, node_i, order, eps):
+    """GRP time derivatives (4.4)-(4.7) at nodes 1..n-1 (zero for order 1).
+
+    The borders of a vacuum narrower than ``eps`` that the Riemann problem keeps open
+    move at their star velocities: their accelerations (4.6) could close it within
+    the step against the solution at the node, and (5.12) would then cut the step to
+    nothing."""
     n_nodes = node_f.shape[1]
     for i in prange(1, n_nodes - 1):
         if order != 2:
@@ -338,7 +343,12 @@ def _interior_derivatives(cell_f, node_f, node_i, order):
         dp_dr_l = cell_f[C_SP, jl] / cell_f[C_DM, jl]
         du_dr_r = cell_f[C_SU, jr] / cell_f[C_DM, jr]
         dp_dr_r = cell_f[C_SP, jr] / cell_f[C_DM, jr]
-        if node_i[NI_VAC, i] != 0:
+        if node_i[NI_VAC, i] != 0 and node_f[N_XP, i] - node_f[N_XM, i] <= eps:
+            node_f[N_UTM, i] = 0.0
+            node_f[N_UTP, i] = 0.0
+            node_f[N_PTM, i] = 0.0
+            node_f[N_PTP, i] = 0.0
+        elif node_i[NI_VAC, i] != 0:
             node_f[N_UTM, i] = border_velocity_derivative(
                 node_i[NI_KM, i], node_f[N_WM, i], node_f[N_CM, i], du_dr_l, dp_dr_l, -1.0)
             node_f[N_UTP, i] = border_velocity_derivative(
@@ -488,9 +498,11 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt):
             raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
             dv = _van_leer(raw_v, back_v, forward_v)
         V = cell_f[C_V, j]
-        v_v = threshold_volume(params, row, V, cell_f[C_P, j])
-        bound = V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt
-        du = min(du, bound)
+        # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on the
+        # cell's curve): a non-positive du needs no V_v
+        if du > 0.0 or cell_f[C_P, j] < params[row, P_V]:
+            v_v = threshold_volume(params, row, V, cell_f[C_P, j])
+            du = min(du, V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt)
         cell_f[C_SV, j] = dv
         cell_f[C_SU, j] = du
         cell_f[C_SP, j] = dp
@@ -530,9 +542,9 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
         diag[D_WHAT] = 0
         return status, 0.0, n_events
     if threads is None:
-        interior_derivatives(cell_f, node_f, node_i, order)
+        interior_derivatives(cell_f, node_f, node_i, order, eps)
     else:
-        interior_derivatives_parallel(cell_f, node_f, node_i, order)
+        interior_derivatives_parallel(cell_f, node_f, node_i, order, eps)
     dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_max, eps)
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
