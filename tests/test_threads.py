@@ -18,25 +18,15 @@ import pytest
 
 from emuscl.deck import load_deck, parse_deck
 from emuscl.simulation import Simulation
+from test_scheme import SOD
 
 ROOT = Path(__file__).resolve().parents[1]
 
-SOD = """
-title = "Sod"
-[run]
-t_end = {t_end}
-cfl = 0.9
-[[layers]]
-material = "air"
-x = [0.0, 0.5]
-cells = {half}
-state = {{ rho = 1.0, u = 0.0, p = 1.0 }}
-[[layers]]
-material = "air"
-x = [0.5, 1.0]
-cells = {half}
-state = {{ rho = 0.125, u = 0.0, p = 0.1 }}
-"""
+
+def sod(n, t_end=0.2):
+    """Sod's tube from tests/test_scheme.py: n cells per half, transmissive ends."""
+    text = SOD.format(n=n, left="transmissive", right="transmissive")
+    return text.replace("t_end = 0.2", f"t_end = {t_end!r}")
 
 
 def _run(problem, threads, monkeypatch, max_steps=None):
@@ -49,7 +39,7 @@ def _run(problem, threads, monkeypatch, max_steps=None):
 @pytest.mark.parametrize("problem", ["sod", "explosion"])
 def test_two_threads_give_the_serial_bits(problem, monkeypatch):
     if problem == "sod":
-        deck = parse_deck(SOD.format(t_end=0.2, half=300), "sod.toml", ROOT)
+        deck = parse_deck(sod(300), "sod.toml", ROOT)
         steps = None
     else:  # fracture, cavitation, vacuum opening and closing, all boundary kinds used
         with warnings.catch_warnings():
@@ -79,7 +69,7 @@ print(json.dumps({"steps": sim.steps, "cells": sim.grid.cell_f[:4].tolist()}))
 
 
 def test_pure_python_mode_runs_the_same_scheme(monkeypatch):
-    text = SOD.format(t_end=0.05, half=20)
+    text = sod(20, t_end=0.05)
     env = dict(os.environ, NUMBA_DISABLE_JIT="1", EMUSCL_THREADS="1")
     out = subprocess.run([sys.executable, "-c", _NO_JIT_SCRIPT, text], env=env, cwd=ROOT,
                          capture_output=True, text=True, timeout=600, check=True)
