@@ -28,11 +28,8 @@ from ..eos import JIT, minimum_pressure
 from ..materials import GAS, PHASE
 from .wavecurves import (
     S_C,
-    S_P,
     S_P1,
     S_P2,
-    S_PHASE,
-    leading_speed,
     side_state,
     side_waves,
     wave_curve,
