@@ -28,7 +28,7 @@ import time
 import numpy as np
 from numba import njit
 
-from emuscl.eos import JIT, murnaghan_w, water_volume
+from emuscl.eos import JIT, JIT_ALLOCATING, murnaghan_w, water_volume
 from emuscl.materials import LIBRARY, pack
 from emuscl.riemann.exact import R_ITERATIONS, R_KIND_LEFT, R_KIND_RIGHT, R_P, R_STATUS, \
     R_VACUUM, solve_node
@@ -60,7 +60,7 @@ def _solve_all(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v):
     return checksum, iterations, vacuums, failures, pattern
 
 
-@njit(**JIT)
+@njit(**JIT_ALLOCATING)
 def _solid_pressures(params, row, V, tau):
     """P = w(V) + 4/3 tau (2.3a) for arrays V, tau."""
     out = np.empty(V.shape[0])
@@ -69,7 +69,7 @@ def _solid_pressures(params, row, V, tau):
     return out
 
 
-@njit(**JIT)
+@njit(**JIT_ALLOCATING)
 def _water_volumes(params, row, P):
     out = np.empty(P.shape[0])
     for i in range(P.shape[0]):

@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from . import materials as mats
-from .eos import JIT, curve_lagrangian_c2, tangent_modulus
+from .eos import JIT, JIT_ALLOCATING, curve_lagrangian_c2, tangent_modulus
 from .errors import InputError
 from .scheme.grid import BC_TRANSMISSIVE, C_DM, C_E, C_P, C_U, C_V, N_XM, N_XP, build_grid
 
@@ -228,7 +228,7 @@ class SimpleWave:
         return out
 
 
-@njit(**JIT)
+@njit(**JIT_ALLOCATING)
 def _curve_c2_many(a_s, beta, shear, v_ref, delta):
     """:func:`emuscl.eos.curve_lagrangian_c2` on the elastic branch at every delta."""
     out = np.empty(delta.size)

@@ -24,7 +24,7 @@ import math
 
 from numba import njit
 
-from ..eos import JIT, minimum_pressure
+from ..eos import INLINE, JIT, minimum_pressure
 from ..materials import GAS, PHASE
 from .wavecurves import (
     S_C,
@@ -48,7 +48,7 @@ MAX_ITERATIONS = 100
 WEAK_JUMP = 1e-4
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def state_is_valid(params, row, V, u, P):
     """A finite state inside its EOS: V > 0, P above the EOS floor (gas: P > 0)."""
     if not (math.isfinite(V) and math.isfinite(u) and math.isfinite(P)) or V <= 0.0:
@@ -100,14 +100,14 @@ def _failure(status, iterations):
     return (status, 0, nan, nan, nan, nan, nan, nan, nan, nan, nan, 0, 0, iterations)
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def _residual(side_l, side_r, du, P):
     fl, dfl = wave_curve(side_l, P)
     fr, dfr = wave_curve(side_r, P)
     return fl + fr + du, dfl + dfr, fl, fr, dfl, dfr
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def _kink_between(side, a, b):
     """True if a yield point (P_1, P_2) of the side, where f' jumps, lies in [a, b]."""
     lo = min(a, b)

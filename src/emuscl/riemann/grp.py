@@ -24,11 +24,11 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..eos import JIT
+from ..eos import INLINE, JIT
 from .wavecurves import ELASTIC_PLASTIC_RAREFACTION, ELASTIC_RAREFACTION, NO_WAVE, RAREFACTION
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def side_coefficients(kind, c_side, c_star):
     """(a_1, a_2, b_1, b_2) of one side of (4.4a) for a wave of pattern ``kind``."""
     if c_star <= 0.0:
@@ -40,7 +40,7 @@ def side_coefficients(kind, c_side, c_star):
     return 1.0, 1.0 / c_star, c_star, 1.0
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def node_time_derivatives(kind_l, c_l, c_star_l, du_dr_l, dp_dr_l,
                           kind_r, c_r, c_star_r, du_dr_r, dp_dr_r):
     """((du/dt)*, (dP/dt)*) at a node without vacuum: the 2x2 system (4.4a)."""
@@ -54,7 +54,7 @@ def node_time_derivatives(kind_l, c_l, c_star_l, du_dr_l, dp_dr_l,
     return du_dt, dp_dt
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def border_velocity_derivative(kind, c_side, c_star, du_dr, dp_dr, sign):
     """(du/dt)* of a border next to a vacuum (4.6), (4.7); ``sign`` +1 if the material
     lies right of the node, -1 if left."""

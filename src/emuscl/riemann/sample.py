@@ -51,7 +51,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..eos import JIT, curve_dp
+from ..eos import JIT, JIT_ALLOCATING, curve_dp
 from ..materials import GAS
 from .exact import R_P, R_STATUS, R_U_LEFT, R_U_RIGHT, R_V_LEFT, R_V_RIGHT, solve_node
 from .wavecurves import (
@@ -241,7 +241,7 @@ def sample(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, xi):
     return _sample_point(structure, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, xi)
 
 
-@njit(**JIT)
+@njit(**JIT_ALLOCATING)
 def sample_many(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, xi):
     """:func:`sample` at every point of the float64 array ``xi``: arrays (V, u, P)."""
     structure = solve_structure(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v)
@@ -255,7 +255,7 @@ def sample_many(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, xi):
     return V, u, P
 
 
-@njit(**JIT)
+@njit(**JIT_ALLOCATING)
 def positions(mu, t, x0, u_border_left, u_border_right, V, u):
     """Eulerian positions x = x0 + t u + mu V of material points mu (kg/m^2) at time t.
 

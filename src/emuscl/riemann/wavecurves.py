@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit
 
 from ..eos import (
+    INLINE,
     JIT,
     clipped_tau,
     curve_constants,
@@ -55,15 +56,21 @@ ELASTOPLASTIC_SHOCK = 7  # single steady shock above P_3
 S_PHASE, S_V, S_P, S_C, S_A, S_BETA, S_G, S_D1, S_D2, S_P1, S_P2, S_W2, S_P3, S_GAMMA = range(14)
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def side_state(params, row, V, P):
     """Summarise one side: (phase, V_s, P_s, C_s, a_s, beta, G, delta_1, delta_2, P_1, P_2,
     W_e(P_2), P_3, gamma). P_3 is nan until :func:`with_point3` computes it."""
-    phase = int(params[row, PHASE])
-    if phase == GAS:
+    if int(params[row, PHASE]) == GAS:
         gamma = params[row, GAMMA]
         c_s = math.sqrt(gamma * P / V) if P > 0.0 else 0.0
-        return (float(phase), V, P, c_s, 0.0, 0.0, 0.0, 0.0, 0.0, P, P, c_s, P, gamma)
+        return (float(GAS), V, P, c_s, 0.0, 0.0, 0.0, 0.0, 0.0, P, P, c_s, P, gamma)
+    return _condensed_side(params, row, V, P)
+
+
+@njit(**JIT)
+def _condensed_side(params, row, V, P):
+    """:func:`side_state` of a solid or water row."""
+    phase = int(params[row, PHASE])
     m, beta, G, Y, v_a, p_a = curve_constants(params, row)
     a_s = m * (v_a / V) ** beta
     tau = clipped_tau(params, row, V, P)
@@ -161,19 +168,17 @@ def _plastic_integral(side, delta_star, delta_1):
     return -math.sqrt(side[S_V] * side[S_A]) * math.exp(k * delta_1) * growth
 
 
-@njit(**JIT)
-def _gas_curve(side, P):
-    v_s = side[S_V]
-    p_s = side[S_P]
-    c_s = side[S_C]
-    gamma = side[S_GAMMA]
+@njit(**INLINE)
+def gas_curve(v_s, p_s, c_s, gamma, P):
+    """(f, df/dP) of the ideal-gas curve (3.13b) from the state (V_s, P_s), whose
+    Lagrangian sound speed is C_s."""
     if P <= p_s:
         if P <= 0.0:
             return -2.0 * v_s * c_s / (gamma - 1.0), math.inf
-        log_ratio = math.log(P / p_s)
-        f = 2.0 * v_s * c_s / (gamma - 1.0) * math.expm1((gamma - 1.0) / (2.0 * gamma) * log_ratio)
-        c_star = c_s * math.exp((gamma + 1.0) / (2.0 * gamma) * log_ratio)
-        return f, 1.0 / c_star
+        ratio = P / p_s
+        growth = math.expm1((gamma - 1.0) / (2.0 * gamma) * math.log(ratio))
+        # C* = C_s (P/P_s)^((gamma+1)/(2 gamma)) = C_s ratio / (1 + growth)
+        return 2.0 * v_s * c_s / (gamma - 1.0) * growth, (1.0 + growth) / (c_s * ratio)
     w = c_s * math.sqrt(((gamma + 1.0) * P + (gamma - 1.0) * p_s) / (2.0 * gamma * p_s))
     dp = P - p_s
     f = dp / w
@@ -181,16 +186,22 @@ def _gas_curve(side, P):
     return f, df
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def wave_curve(side, P):
-    """(f, df/dP) of (3.10b), (3.12b), (3.13b) with (3.21) at pressure P.
+    """(f, df/dP) of (3.10b), (3.12b), (3.13b) with (3.21) at pressure P."""
+    if side[S_PHASE] == GAS:
+        return gas_curve(side[S_V], side[S_P], side[S_C], side[S_GAMMA], P)
+    return _condensed_curve(side, P)
+
+
+@njit(**JIT)
+def _condensed_curve(side, P):
+    """:func:`wave_curve` of a solid or water side.
 
     Above P_2 the two-shock and single-shock cases are told apart by the plastic
     shock speed itself: P <= P_3 exactly when W_p <= W_e(P_2) (3.7), so P_3 need not be
     known (:func:`with_point3` computes it for reports).
     """
-    if side[S_PHASE] == GAS:
-        return _gas_curve(side, P)
     v_s = side[S_V]
     p_s = side[S_P]
     a_s = side[S_A]
@@ -222,7 +233,28 @@ def wave_curve(side, P):
     return dp / w, 0.5 * (1.0 / w + w / c2)
 
 
-@njit(**JIT)
+@njit(**INLINE)
+def gas_waves(v_s, p_s, c_s, gamma, P):
+    """:func:`side_waves` of an ideal-gas side (3.13)."""
+    if P == p_s:
+        return v_s, c_s, NO_WAVE, c_s, c_s, 0.0, 0.0
+    if P < p_s:
+        if P <= 0.0:
+            return math.inf, 0.0, RAREFACTION, c_s, 0.0, 0.0, 0.0
+        # isentrope: V* = V_s (P/P_s)^(-1/gamma), C* = C_s (P/P_s)^((gamma+1)/(2 gamma)),
+        # both from scale = (P/P_s)^((gamma-1)/(2 gamma)): one log, one exp
+        ratio = P / p_s
+        scale = math.exp((gamma - 1.0) / (2.0 * gamma) * math.log(ratio))
+        v_star = v_s * scale * scale / ratio
+        c_star = c_s * ratio / scale
+        return v_star, c_star, RAREFACTION, c_s, c_star, 0.0, 0.0
+    w = c_s * math.sqrt(((gamma + 1.0) * P + (gamma - 1.0) * p_s) / (2.0 * gamma * p_s))
+    v_star = v_s - (P - p_s) / (w * w)
+    c_star = math.sqrt(gamma * P / v_star)
+    return v_star, c_star, SHOCK, w, 0.0, 0.0, 0.0
+
+
+@njit(**INLINE)
 def side_waves(side, P):
     """The star state and waves on one side at star pressure P.
 
@@ -232,24 +264,17 @@ def side_waves(side, P):
     C_star is the Lagrangian sound speed of the star state on the branch it lies on
     (for a fan: its tail).
     """
+    if side[S_PHASE] == GAS:
+        return gas_waves(side[S_V], side[S_P], side[S_C], side[S_GAMMA], P)
+    return _condensed_waves(side, P)
+
+
+@njit(**JIT)
+def _condensed_waves(side, P):
+    """:func:`side_waves` of a solid or water side."""
     v_s = side[S_V]
     p_s = side[S_P]
     c_s = side[S_C]
-    if side[S_PHASE] == GAS:
-        gamma = side[S_GAMMA]
-        if P == p_s:
-            return v_s, c_s, NO_WAVE, c_s, c_s, 0.0, 0.0
-        if P < p_s:
-            if P <= 0.0:
-                return math.inf, 0.0, RAREFACTION, c_s, 0.0, 0.0, 0.0
-            log_ratio = math.log(P / p_s)
-            v_star = v_s * math.exp(-log_ratio / gamma)
-            c_star = c_s * math.exp((gamma + 1.0) / (2.0 * gamma) * log_ratio)
-            return v_star, c_star, RAREFACTION, c_s, c_star, 0.0, 0.0
-        w = c_s * math.sqrt(((gamma + 1.0) * P + (gamma - 1.0) * p_s) / (2.0 * gamma * p_s))
-        v_star = v_s - (P - p_s) / (w * w)
-        c_star = math.sqrt(gamma * P / v_star)
-        return v_star, c_star, SHOCK, w, 0.0, 0.0, 0.0
     a_s = side[S_A]
     beta = side[S_BETA]
     G = side[S_G]

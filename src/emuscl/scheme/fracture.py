@@ -6,11 +6,11 @@ import math
 
 from numba import njit
 
-from ..eos import JIT, clipped_tau, curve_constants, curve_delta, yield_deltas
+from ..eos import INLINE, JIT, clipped_tau, curve_constants, curve_delta, yield_deltas
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, TB_LAMBDA, TB_PF, WATER
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def node_threshold(params, row_l, row_r, cracked):
     """p_v at a node between cells of rows ``row_l`` and ``row_r`` (2.11).
 

@@ -7,7 +7,7 @@ The steps (i)-(vi) of the paper's summary:
 2. the node Riemann problems (3.14)-(3.19) with the node threshold p_v (2.11); a
    vacuum opens where (3.2)/(5.3a) holds, an open vacuum narrower than epsilon is
    treated as closed again (its slabs collide: the Riemann problem decides);
-3. the GRP time derivatives (4.4)-(4.7) (order 2 only);
+3. the GRP time derivatives (4.4)-(4.7) (order 2 only), in the same loop over nodes;
 4. the time step (5.10)-(5.12), see :mod:`emuscl.scheme.timestep`;
 5. the conservative update (5.1) with the time-averaged node values (5.1d,e), the cell
    pressures (5.4)-(5.6), the node positions (5.7), Tuler-Butcher damage (5.3b);
@@ -138,13 +138,19 @@ def _record_event(events, n_events, node, kind, cause):
     return n_events
 
 
-def _solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, diag):
-    """Riemann problems at nodes 1..n-1 with vacuum opening and closing.
+def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, eps, events,
+                          diag):
+    """Riemann problems at nodes 1..n-1 with vacuum opening and closing, and their GRP
+    time derivatives (4.4)-(4.7) (zero for order 1).
 
     Each node sets its star values, NI_STATUS, and NI_EVENT (1 open, 2 close). The nodes
     are independent; failures and vacuum events are gathered afterwards in node order
     (:func:`_gather_nodes`), so the outcome does not depend on the number of threads.
-    Returns (status, number of events)."""
+
+    The borders of a vacuum narrower than ``eps`` that the Riemann problem keeps open
+    move at their star velocities: their accelerations (4.6) could close it within
+    the step against the solution at the node, and (5.12) would then cut the step to
+    nothing. Returns (status, number of events)."""
     for i in prange(1, node_f.shape[1] - 1):
         node_i[NI_EVENT, i] = 0
         node_i[NI_STATUS, i] = OK
@@ -178,6 +184,19 @@ def _solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, di
             node_i[NI_KM, i] = k_l
             node_i[NI_KP, i] = k_r
             node_i[NI_ITER, i] = 0
+            ut_l = 0.0
+            ut_r = 0.0
+            if order == 2:
+                ut_l = border_velocity_derivative(
+                    k_l, w_l, c_l, cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
+                    cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1], -1.0)
+                ut_r = border_velocity_derivative(
+                    k_r, w_r, c_r, cell_f[C_SU, i] / cell_f[C_DM, i],
+                    cell_f[C_SP, i] / cell_f[C_DM, i], 1.0)
+            node_f[N_UTM, i] = ut_l
+            node_f[N_UTP, i] = ut_r
+            node_f[N_PTM, i] = 0.0
+            node_f[N_PTP, i] = 0.0
             continue
         res = solve_node(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v, node_f[N_PGUESS, i])
         if res[R_STATUS] != OK:
@@ -211,6 +230,19 @@ def _solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps, events, di
             node_i[NI_VAC, i] = 0
             node_i[NI_CAUSE, i] = 0
             node_i[NI_EVENT, i] = 2
+        du_dt = 0.0
+        dp_dt = 0.0
+        if order == 2 and res[R_VACUUM] == 0:  # an open vacuum here is narrower than eps
+            du_dt, dp_dt = node_time_derivatives(
+                res[R_KIND_LEFT], res[R_W_LEFT], res[R_C_LEFT],
+                cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
+                cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1],
+                res[R_KIND_RIGHT], res[R_W_RIGHT], res[R_C_RIGHT],
+                cell_f[C_SU, i] / cell_f[C_DM, i], cell_f[C_SP, i] / cell_f[C_DM, i])
+        node_f[N_UTM, i] = du_dt
+        node_f[N_UTP, i] = du_dt
+        node_f[N_PTM, i] = dp_dt
+        node_f[N_PTP, i] = dp_dt
     return _gather_nodes(node_i, events, diag)
 
 
@@ -320,52 +352,6 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
         node_f[N_CM, i] = c_star
         node_f[N_WM, i] = 0.0
     return STEP_OK, n_events
-
-
-def _interior_derivatives(cell_f, node_f, node_i, order, eps):
-    """GRP time derivatives (4.4)-(4.7) at nodes 1..n-1 (zero for order 1).
-
-    The borders of a vacuum narrower than ``eps`` that the Riemann problem keeps open
-    move at their star velocities: their accelerations (4.6) could close it within
-    the step against the solution at the node, and (5.12) would then cut the step to
-    nothing."""
-    n_nodes = node_f.shape[1]
-    for i in prange(1, n_nodes - 1):
-        if order != 2:
-            node_f[N_UTM, i] = 0.0
-            node_f[N_UTP, i] = 0.0
-            node_f[N_PTM, i] = 0.0
-            node_f[N_PTP, i] = 0.0
-            continue
-        jl = i - 1
-        jr = i
-        du_dr_l = cell_f[C_SU, jl] / cell_f[C_DM, jl]
-        dp_dr_l = cell_f[C_SP, jl] / cell_f[C_DM, jl]
-        du_dr_r = cell_f[C_SU, jr] / cell_f[C_DM, jr]
-        dp_dr_r = cell_f[C_SP, jr] / cell_f[C_DM, jr]
-        if node_i[NI_VAC, i] != 0 and node_f[N_XP, i] - node_f[N_XM, i] <= eps:
-            node_f[N_UTM, i] = 0.0
-            node_f[N_UTP, i] = 0.0
-            node_f[N_PTM, i] = 0.0
-            node_f[N_PTP, i] = 0.0
-        elif node_i[NI_VAC, i] != 0:
-            node_f[N_UTM, i] = border_velocity_derivative(
-                node_i[NI_KM, i], node_f[N_WM, i], node_f[N_CM, i], du_dr_l, dp_dr_l, -1.0)
-            node_f[N_UTP, i] = border_velocity_derivative(
-                node_i[NI_KP, i], node_f[N_WP, i], node_f[N_CP, i], du_dr_r, dp_dr_r, 1.0)
-            node_f[N_PTM, i] = 0.0
-            node_f[N_PTP, i] = 0.0
-        else:
-            du_dt, dp_dt = node_time_derivatives(
-                node_i[NI_KM, i], node_f[N_WM, i], node_f[N_CM, i], du_dr_l, dp_dr_l,
-                node_i[NI_KP, i], node_f[N_WP, i], node_f[N_CP, i], du_dr_r, dp_dr_r)
-            node_f[N_UTM, i] = du_dt
-            node_f[N_UTP, i] = du_dt
-            node_f[N_PTM, i] = dp_dt
-            node_f[N_PTP, i] = dp_dt
-
-
-interior_derivatives, interior_derivatives_parallel = loop_kernels(_interior_derivatives)
 
 
 def _time_average_nodes(node_f, node_i, dt):
@@ -521,12 +507,12 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
     the argument's type, so the parallel kernels are compiled only when used."""
     if threads is None:
         reconstruct_faces(params, cell_f, cell_i, faces)
-        status, n_events = solve_interior_nodes(params, cell_i, node_f, node_i, faces, eps,
-                                                events, diag)
+        status, n_events = solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces,
+                                                order, eps, events, diag)
     else:
         reconstruct_faces_parallel(params, cell_f, cell_i, faces)
-        status, n_events = solve_interior_nodes_parallel(params, cell_i, node_f, node_i, faces,
-                                                         eps, events, diag)
+        status, n_events = solve_interior_nodes_parallel(params, cell_f, cell_i, node_f, node_i,
+                                                         faces, order, eps, events, diag)
     if status != STEP_OK:
         return status, 0.0, n_events
     status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[0],
@@ -541,10 +527,6 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
         diag[D_INDEX] = node_f.shape[1] - 1
         diag[D_WHAT] = 0
         return status, 0.0, n_events
-    if threads is None:
-        interior_derivatives(cell_f, node_f, node_i, order, eps)
-    else:
-        interior_derivatives_parallel(cell_f, node_f, node_i, order, eps)
     dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_max, eps)
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
