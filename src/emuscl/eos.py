@@ -48,16 +48,16 @@ from .materials import (
 # Kernels that allocate no arrays run without Numba's reference counting (NRT): with it
 # every call that passes an array costs an atomic incref/decref pair, more than a
 # node's quiet-region solve. The few that return new arrays use JIT_ALLOCATING.
-# ``forceinline`` is set explicitly because Numba hands an unset flag on to the callees
+# ``forceinline`` and ``_nrt`` are set explicitly: Numba hands an unset flag on to the callees
 # it compiles on the way.
-JIT_ALLOCATING = dict(cache=True, nogil=True, error_model="numpy", forceinline=False)
+JIT_ALLOCATING = dict(cache=True, nogil=True, error_model="numpy", forceinline=False, _nrt=True)
 JIT = dict(JIT_ALLOCATING, _nrt=False)
 # Small pieces inlined by LLVM into their callers (the gas branches of the wave curves):
 # a call that passes a side's tuple by value costs more than the arithmetic.
 INLINE = dict(JIT, forceinline=True)
 # Loops over all cells or nodes: parallel (prange) where emuscl asks for more than one
 # thread (numba.set_num_threads; see emuscl.simulation.PARALLEL_THRESHOLD).
-PJIT = dict(JIT, parallel=True)
+PJIT = dict(JIT_ALLOCATING, parallel=True)  # a prange reduction allocates its partial sums
 
 
 def loop_kernels(function):

@@ -30,6 +30,7 @@ from .wavecurves import (
     S_C,
     S_P1,
     S_P2,
+    curve_curvature,
     side_state,
     side_waves,
     wave_curve,
@@ -203,7 +204,27 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
         # the velocity scale (tiny where F is steep, i.e. near a vacuum P* -> 0)
         u_scale = abs(u_l) + abs(u_r) + abs(fl) + abs(fr)
         tolerance = 1e-14 * abs(P) + 1e-14 * u_scale / dF + 1e-300
-        if abs(P_new - P) <= tolerance:  # a step below resolution: P is the root ...
+        step = P_new - P
+        done = abs(step) <= tolerance  # a step below resolution: P is the root
+        if not done and lo < P_new < hi:
+            # Newton's error after this step is |F''| step^2 / (2 F'); below the
+            # tolerance the step is taken without a new evaluation (f_l, f_r follow to
+            # first order, an error of the same size). F'' is analytic for gas sides;
+            # otherwise it is measured between the last two iterates, unless a yield
+            # point, where F' jumps, lies in between.
+            if math.isfinite(P_prev) and P != P_prev:
+                curvature = abs(dF - dF_prev) / abs(P - P_prev)
+                if _kink_between(side_l, P_prev, P_new) or _kink_between(side_r, P_prev, P_new):
+                    curvature = math.nan
+            else:
+                curvature = (curve_curvature(side_l, P, fl, dfl)
+                             + curve_curvature(side_r, P, fr, dfr))
+            if 0.5 * curvature * step * step <= 0.1 * tolerance * dF:
+                fl += dfl * step
+                fr += dfr * step
+                P = P_new
+                done = True
+        if done:
             if not lo_known:  # ... unless F(p_v) >= 0 (then F > 0 here is rounding)
                 f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual(side_l, side_r, du, p_v)
                 if not math.isfinite(f_lo):
@@ -213,22 +234,6 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
             converged = True
             evaluated = True
             break
-        if lo_known and lo < P_new < hi and math.isfinite(P_prev) and P != P_prev:
-            # Newton's error after this step is |F''| step^2 / (2 F'), F'' measured
-            # between the last two iterates; below the tolerance the step is taken
-            # without a new evaluation (f_l, f_r follow to first order, an error of
-            # the same size) unless a yield point, where F' jumps, lies in between
-            step = P_new - P
-            curvature = abs(dF - dF_prev) / abs(P - P_prev)
-            if (0.5 * curvature * step * step <= 0.1 * tolerance * dF
-                    and not _kink_between(side_l, P_prev, P_new)
-                    and not _kink_between(side_r, P_prev, P_new)):
-                fl += dfl * step
-                fr += dfr * step
-                P = P_new
-                converged = True
-                evaluated = True
-                break
         P_prev = P
         dF_prev = dF
         if not (lo < P_new < hi) and not lo_known:

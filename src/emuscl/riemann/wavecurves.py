@@ -194,6 +194,30 @@ def wave_curve(side, P):
     return _condensed_curve(side, P)
 
 
+@njit(**INLINE)
+def gas_curvature(p_s, c_s, gamma, P, f, df):
+    """|d^2f/dP^2| of the ideal-gas curve at P, from f and df/dP there.
+
+    Rarefaction: f' = 1/C*(P) with C* ~ P^((gamma+1)/(2 gamma)), so
+    f'' = -(gamma+1)/(2 gamma) f'/P. Shock: with f = (P - P_s)/W and
+    W' = C_s^2 (gamma+1)/(4 gamma P_s W), f'' = -2 W'/W^2 + 3 (P - P_s) W'^2/W^3. The two
+    agree at P_s (the isentrope and the Hugoniot have second-order contact)."""
+    if P <= p_s:
+        return (gamma + 1.0) / (2.0 * gamma) * df / P if P > 0.0 else math.inf
+    w = (P - p_s) / f
+    dw = c_s * c_s * (gamma + 1.0) / (4.0 * gamma * p_s * w)
+    return abs(-2.0 * dw / (w * w) + 3.0 * (P - p_s) * dw * dw / (w * w * w))
+
+
+@njit(**INLINE)
+def curve_curvature(side, P, f, df):
+    """|d^2f/dP^2| at P given (f, df/dP) there: analytic for a gas, nan (unknown) for
+    solid and water, whose solver measures it between iterates instead."""
+    if side[S_PHASE] == GAS:
+        return gas_curvature(side[S_P], side[S_C], side[S_GAMMA], P, f, df)
+    return math.nan
+
+
 @njit(**JIT)
 def _condensed_curve(side, P):
     """:func:`wave_curve` of a solid or water side.

@@ -12,7 +12,7 @@ from numba import njit
 from ..eos import JIT
 from .diagnostics import N_DIAG, first_tangled_node, probe_values, step_diagnostics
 from .grid import N_PSM, N_PSP, N_PV, NI_CRACKED, NI_VAC, STEP_OK, STEP_TANGLED
-from .step import D_INDEX, D_WHAT, advance
+from .step import D_INDEX, D_WHAT, advance_from_faces, reconstruct_faces, reconstruct_faces_parallel
 
 # Columns of a step row: t after the step, dt, the diagnostics, then 3 per probe.
 S_T, S_DT = 0, 1
@@ -37,13 +37,18 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
     n_nodes = node_f.shape[1]
     taken = 0
     status = STEP_OK
+    if threads is None:
+        reconstruct_faces(params, cell_f, cell_i, faces)
+    else:
+        reconstruct_faces_parallel(params, cell_f, cell_i, faces)
     while taken < steps_out.shape[0] and t < t_target:
         if events.shape[0] - n_events < 2 * n_nodes:
             break
         dt_max = t_target - t
-        status, dt, new_events = advance(params, cell_f, cell_i, node_f, node_i, bc_kind,
-                                         bc_left, bc_right, faces, t, dt_max, cfl, order, eps,
-                                         events[n_events:], diag, threads)
+        status, dt, new_events = advance_from_faces(params, cell_f, cell_i, node_f, node_i,
+                                                    bc_kind, bc_left, bc_right, faces, t, dt_max,
+                                                    cfl, order, eps, events[n_events:], diag,
+                                                    threads)
         if status != STEP_OK:
             break
         if check_geometry:

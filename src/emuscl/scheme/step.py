@@ -24,7 +24,7 @@ import math
 
 from numba import njit, prange
 
-from ..eos import JIT, cell_pressure, loop_kernels, curve_constants, curve_delta, minimum_pressure, water_volume
+from ..eos import INLINE, JIT, cell_pressure, loop_kernels, curve_constants, curve_delta, minimum_pressure, water_volume
 from ..eos import clipped_tau, yield_deltas
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
 from ..riemann.exact import (
@@ -68,13 +68,18 @@ F_VL, F_UL, F_PL, F_VR, F_UR, F_PR = range(6)
 D_INDEX, D_WHAT = range(2)
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def face_volume(params, row, V, P, dV, P_face, half):
     """V at a cell face: on the cell's own curve for solid/water, linear for gas."""
-    phase = int(params[row, PHASE])
-    if phase == GAS:
+    if int(params[row, PHASE]) == GAS:
         return V + half * dV
-    if phase == WATER:
+    return _condensed_face_volume(params, row, V, P, P_face)
+
+
+@njit(**JIT)
+def _condensed_face_volume(params, row, V, P, P_face):
+    """:func:`face_volume` of a water or solid cell: its own p-V curve through (V, P)."""
+    if int(params[row, PHASE]) == WATER:
         return water_volume(params, row, P_face)
     m, beta, G, Y, v_a, p_a = curve_constants(params, row)
     a_s = m * (v_a / V) ** beta
@@ -84,7 +89,7 @@ def face_volume(params, row, V, P, dV, P_face, half):
     return V * math.exp(-delta)
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def _face_ok(params, row, V, P):
     if not (V > 0.0 and math.isfinite(V) and math.isfinite(P)):
         return False
@@ -93,36 +98,42 @@ def _face_ok(params, row, V, P):
     return P > minimum_pressure(params, row)
 
 
+@njit(**INLINE)
+def cell_faces(params, cell_f, cell_i, faces, j):
+    """Face states (5.2a,b) of cell j; a cell whose faces would leave its EOS falls back
+    to zero slopes."""
+    row = cell_i[CI_ROW, j]
+    V = cell_f[C_V, j]
+    u = cell_f[C_U, j]
+    P = cell_f[C_P, j]
+    dV = cell_f[C_SV, j]
+    du = cell_f[C_SU, j]
+    dP = cell_f[C_SP, j]
+    pl = P - 0.5 * dP
+    pr = P + 0.5 * dP
+    vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
+    vr = face_volume(params, row, V, P, dV, pr, 0.5) if dP != 0.0 or dV != 0.0 else V
+    if not (_face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)):
+        cell_f[C_SV, j] = 0.0
+        cell_f[C_SU, j] = 0.0
+        cell_f[C_SP, j] = 0.0
+        vl = V
+        vr = V
+        pl = P
+        pr = P
+        du = 0.0
+    faces[F_VL, j] = vl
+    faces[F_UL, j] = u - 0.5 * du
+    faces[F_PL, j] = pl
+    faces[F_VR, j] = vr
+    faces[F_UR, j] = u + 0.5 * du
+    faces[F_PR, j] = pr
+
+
 def _reconstruct_faces(params, cell_f, cell_i, faces):
-    """Face states (5.2a,b) of every cell; a cell whose faces would leave its EOS falls
-    back to zero slopes."""
+    """Face states (5.2a,b) of every cell (:func:`cell_faces`)."""
     for j in prange(cell_f.shape[1]):
-        row = cell_i[CI_ROW, j]
-        V = cell_f[C_V, j]
-        u = cell_f[C_U, j]
-        P = cell_f[C_P, j]
-        dV = cell_f[C_SV, j]
-        du = cell_f[C_SU, j]
-        dP = cell_f[C_SP, j]
-        pl = P - 0.5 * dP
-        pr = P + 0.5 * dP
-        vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
-        vr = face_volume(params, row, V, P, dV, pr, 0.5) if dP != 0.0 or dV != 0.0 else V
-        if not (_face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)):
-            cell_f[C_SV, j] = 0.0
-            cell_f[C_SU, j] = 0.0
-            cell_f[C_SP, j] = 0.0
-            vl = V
-            vr = V
-            pl = P
-            pr = P
-            du = 0.0
-        faces[F_VL, j] = vl
-        faces[F_UL, j] = u - 0.5 * du
-        faces[F_PL, j] = pl
-        faces[F_VR, j] = vr
-        faces[F_UR, j] = u + 0.5 * du
-        faces[F_PR, j] = pr
+        cell_faces(params, cell_f, cell_i, faces, j)
 
 
 reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
@@ -143,17 +154,18 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     """Riemann problems at nodes 1..n-1 with vacuum opening and closing, and their GRP
     time derivatives (4.4)-(4.7) (zero for order 1).
 
-    Each node sets its star values, NI_STATUS, and NI_EVENT (1 open, 2 close). The nodes
-    are independent; failures and vacuum events are gathered afterwards in node order
-    (:func:`_gather_nodes`), so the outcome does not depend on the number of threads.
+    Each node sets its star values; a node that fails sets NI_STATUS, one where a vacuum
+    opens or closes NI_EVENT (1 open, 2 close), and both rows are zero again after the
+    step. The nodes are independent; failures and vacuum events are gathered afterwards
+    in node order (:func:`_gather_nodes`), so the outcome does not depend on the number
+    of threads.
 
     The borders of a vacuum narrower than ``eps`` that the Riemann problem keeps open
     move at their star velocities: their accelerations (4.6) could close it within
     the step against the solution at the node, and (5.12) would then cut the step to
     nothing. Returns (status, number of events)."""
+    marked = 0  # nodes that set NI_STATUS or NI_EVENT
     for i in prange(1, node_f.shape[1] - 1):
-        node_i[NI_EVENT, i] = 0
-        node_i[NI_STATUS, i] = OK
         row_l = cell_i[CI_ROW, i - 1]
         row_r = cell_i[CI_ROW, i]
         vl = faces[F_VR, i - 1]
@@ -170,6 +182,7 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, 1.0)
             if status_l != OK or status_r != OK:
                 node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
+                marked += 1
                 continue
             node_f[N_USM, i] = u_l
             node_f[N_USP, i] = u_r
@@ -201,6 +214,7 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         res = solve_node(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v, node_f[N_PGUESS, i])
         if res[R_STATUS] != OK:
             node_i[NI_STATUS, i] = res[R_STATUS]
+            marked += 1
             continue
         node_f[N_USM, i] = res[R_U_LEFT]
         node_f[N_USP, i] = res[R_U_RIGHT]
@@ -224,12 +238,14 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
                 if int(params[row_l, PHASE]) == SOLID and int(params[row_r, PHASE]) == SOLID:
                     node_i[NI_CRACKED, i] = 1
                 node_i[NI_EVENT, i] = 1
+                marked += 1
         elif node_i[NI_VAC, i] != 0:
             # closed: the slabs move together from now on; the residual offset
             # (below epsilon) stays, so every slab keeps width = V dm exactly
             node_i[NI_VAC, i] = 0
             node_i[NI_CAUSE, i] = 0
             node_i[NI_EVENT, i] = 2
+            marked += 1
         du_dt = 0.0
         dp_dt = 0.0
         if order == 2 and res[R_VACUUM] == 0:  # an open vacuum here is narrower than eps
@@ -243,6 +259,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         node_f[N_UTP, i] = du_dt
         node_f[N_PTM, i] = dp_dt
         node_f[N_PTP, i] = dp_dt
+    if marked == 0:
+        return STEP_OK, 0
     return _gather_nodes(node_i, events, diag)
 
 
@@ -251,17 +269,22 @@ solve_interior_nodes, solve_interior_nodes_parallel = loop_kernels(_solve_interi
 
 @njit(**JIT)
 def _gather_nodes(node_i, events, diag):
-    """The first failed node, else the vacuum events in node order."""
+    """The first failed node, else the vacuum events in node order; clears both rows."""
     n_events = 0
+    status = STEP_OK
     for i in range(1, node_i.shape[1] - 1):
         if node_i[NI_STATUS, i] != OK:
-            diag[D_INDEX] = i
-            diag[D_WHAT] = 0
-            return STEP_RIEMANN_FAILED, n_events
+            if status == STEP_OK:
+                diag[D_INDEX] = i
+                diag[D_WHAT] = 0
+                status = STEP_RIEMANN_FAILED
+            node_i[NI_STATUS, i] = OK
         if node_i[NI_EVENT, i] != 0:
-            kind = 1 if node_i[NI_EVENT, i] == 1 else 0
-            n_events = _record_event(events, n_events, i, kind, node_i[NI_CAUSE, i])
-    return STEP_OK, n_events
+            if status == STEP_OK:
+                kind = 1 if node_i[NI_EVENT, i] == 1 else 0
+                n_events = _record_event(events, n_events, i, kind, node_i[NI_CAUSE, i])
+            node_i[NI_EVENT, i] = 0
+    return status, n_events
 
 
 @njit(**JIT)
@@ -449,8 +472,10 @@ def _van_leer(raw, back, forward):
     return magnitude if raw > 0.0 else -magnitude
 
 
-def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt):
-    """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9).
+def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
+    """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9)
+    (order 2; order 1 keeps them zero), then the next step's face states of every cell
+    (:func:`cell_faces`).
 
     A cell next to a domain end has zero slopes. A cell next to an open vacuum has no
     neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
@@ -459,39 +484,42 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt):
     for j in prange(n):
         vac_left = node_i[NI_VAC, j] != 0
         vac_right = node_i[NI_VAC, j + 1] != 0
-        if j == 0 or j == n - 1 or (vac_left and vac_right):
+        if order != 2:
+            pass
+        elif j == 0 or j == n - 1 or (vac_left and vac_right):
             cell_f[C_SV, j] = 0.0
             cell_f[C_SU, j] = 0.0
             cell_f[C_SP, j] = 0.0
-            continue
-        row = cell_i[CI_ROW, j]
-        raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
-        raw_p = node_f[N_APM, j + 1] - node_f[N_APP, j]
-        back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
-        forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
-        back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]
-        forward_p = cell_f[C_P, j + 1] - cell_f[C_P, j]
-        back_v = cell_f[C_V, j] - cell_f[C_V, j - 1]
-        forward_v = cell_f[C_V, j + 1] - cell_f[C_V, j]
-        if vac_left:
-            back_u, back_p, back_v = forward_u, forward_p, forward_v
-        elif vac_right:
-            forward_u, forward_p, forward_v = back_u, back_p, back_v
-        du = _van_leer(raw_u, back_u, forward_u)
-        dp = _van_leer(raw_p, back_p, forward_p)
-        dv = 0.0
-        if int(params[row, PHASE]) == GAS:
-            raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
-            dv = _van_leer(raw_v, back_v, forward_v)
-        V = cell_f[C_V, j]
-        # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on the
-        # cell's curve): a non-positive du needs no V_v
-        if du > 0.0 or cell_f[C_P, j] < params[row, P_V]:
-            v_v = threshold_volume(params, row, V, cell_f[C_P, j])
-            du = min(du, V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt)
-        cell_f[C_SV, j] = dv
-        cell_f[C_SU, j] = du
-        cell_f[C_SP, j] = dp
+        else:
+            row = cell_i[CI_ROW, j]
+            raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
+            raw_p = node_f[N_APM, j + 1] - node_f[N_APP, j]
+            back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
+            forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
+            back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]
+            forward_p = cell_f[C_P, j + 1] - cell_f[C_P, j]
+            back_v = cell_f[C_V, j] - cell_f[C_V, j - 1]
+            forward_v = cell_f[C_V, j + 1] - cell_f[C_V, j]
+            if vac_left:
+                back_u, back_p, back_v = forward_u, forward_p, forward_v
+            elif vac_right:
+                forward_u, forward_p, forward_v = back_u, back_p, back_v
+            du = _van_leer(raw_u, back_u, forward_u)
+            dp = _van_leer(raw_p, back_p, forward_p)
+            dv = 0.0
+            if int(params[row, PHASE]) == GAS:
+                raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
+                dv = _van_leer(raw_v, back_v, forward_v)
+            V = cell_f[C_V, j]
+            # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on
+            # the cell's curve): a non-positive du needs no V_v
+            if du > 0.0 or cell_f[C_P, j] < params[row, P_V]:
+                v_v = threshold_volume(params, row, V, cell_f[C_P, j])
+                du = min(du, V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt)
+            cell_f[C_SV, j] = dv
+            cell_f[C_SU, j] = du
+            cell_f[C_SP, j] = dp
+        cell_faces(params, cell_f, cell_i, faces, j)
 
 
 new_slopes, new_slopes_parallel = loop_kernels(_new_slopes)
@@ -507,10 +535,23 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
     the argument's type, so the parallel kernels are compiled only when used."""
     if threads is None:
         reconstruct_faces(params, cell_f, cell_i, faces)
+    else:
+        reconstruct_faces_parallel(params, cell_f, cell_i, faces)
+    return advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
+                              bc_right, faces, t, dt_max, cfl, order, eps, events, diag,
+                              threads)
+
+
+@njit(**JIT)
+def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right,
+                       faces, t, dt_max, cfl, order, eps, events, diag, threads):
+    """:func:`advance` with the face states of the step's start already in ``faces``; a
+    step that succeeds leaves the next step's there (the last pass builds them), so a
+    run of steps reconstructs only once (:func:`emuscl.scheme.run.advance_many`)."""
+    if threads is None:
         status, n_events = solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces,
                                                 order, eps, events, diag)
     else:
-        reconstruct_faces_parallel(params, cell_f, cell_i, faces)
         status, n_events = solve_interior_nodes_parallel(params, cell_f, cell_i, node_f, node_i,
                                                          faces, order, eps, events, diag)
     if status != STEP_OK:
@@ -535,16 +576,15 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
     else:
         time_average_nodes_parallel(node_f, node_i, dt)
     accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
-    # faces are rebuilt at the next step: their first row serves as the per-cell flags
+    # the faces are rebuilt below: meanwhile their first row serves as the per-cell flags
     if threads is None:
         status = update_cells(params, cell_f, cell_i, node_f, dt, diag, faces[0])
     else:
         status = update_cells_parallel(params, cell_f, cell_i, node_f, dt, diag, faces[0])
     if status != STEP_OK:
         return status, dt, n_events
-    if order == 2:
-        if threads is None:
-            new_slopes(params, cell_f, cell_i, node_i, node_f, dt)
-        else:
-            new_slopes_parallel(params, cell_f, cell_i, node_i, node_f, dt)
+    if threads is None:
+        new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces)
+    else:
+        new_slopes_parallel(params, cell_f, cell_i, node_i, node_f, dt, order, faces)
     return STEP_OK, dt, n_events
