@@ -66,9 +66,9 @@ def loop_kernels(function):
 
     The parallel copy is a new function object named ``<name>_parallel`` with the same
     code, so that Numba's cache (keyed on the qualified name, not on the ``parallel``
-    option) keeps the two apart; it is compiled only when a parallel run calls it. The
-    loop bodies are written inline: a per-cell call that passes the grid arrays costs
-    more than the body in a serial loop (reference counting).
+    option) keeps the two apart; it is compiled only when a parallel run calls it.
+    Helpers called per cell or node are ``INLINE`` or ``JIT`` (no reference counting),
+    so a call that passes the grid arrays costs no more than its arguments.
     """
     name = function.__name__ + "_parallel"
     code = function.__code__.replace(co_name=name,

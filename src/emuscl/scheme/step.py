@@ -399,11 +399,10 @@ def _time_average_nodes(node_f, node_i, dt):
 time_average_nodes, time_average_nodes_parallel = loop_kernels(_time_average_nodes)
 
 
-@njit(**JIT)
-def accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
+def _accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
     """Tuler-Butcher sum (5.3b) at the interior nodes of each solid from the mean cell
     pressure of the step's start; a node reaching K cracks (phi = 0 in (2.11))."""
-    for i in range(1, node_f.shape[1] - 1):
+    for i in prange(1, node_f.shape[1] - 1):
         row_l = cell_i[CI_ROW, i - 1]
         row_r = cell_i[CI_ROW, i]
         if node_i[NI_CRACKED, i] != 0 or not has_fatigue(params, row_l, row_r):
@@ -415,10 +414,15 @@ def accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
             node_i[NI_TB, i] = 1
 
 
+accumulate_damage, accumulate_damage_parallel = loop_kernels(_accumulate_damage)
+
+
 def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
     """Conservative update (5.1), cell pressures (5.4)-(5.6), node positions (5.7).
 
-    ``flags[j]`` becomes 1 where cell j would leave its EOS (the cell is then kept)."""
+    ``flags[j]`` becomes 1 where cell j would leave its EOS (that cell is kept); then
+    the first such cell is reported and the nodes are not moved."""
+    failed = 0
     for j in prange(cell_f.shape[1]):
         row = cell_i[CI_ROW, j]
         lam = dt / cell_f[C_DM, j]
@@ -433,6 +437,7 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
         P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new, E_new)
         if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
             flags[j] = 1
+            failed += 1
             continue
         flags[j] = 0
         cell_f[C_V, j] = V_new
@@ -440,24 +445,26 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
         cell_f[C_E, j] = E_new
         cell_f[C_P, j] = P_new
         cell_f[C_TAU, j] = tau_new
-    return _move_nodes(cell_f, node_f, dt, diag, flags)
+    if failed > 0:
+        return _first_flagged(flags, diag)
+    for i in prange(node_f.shape[1]):
+        node_f[N_XM, i] += node_f[N_AUM, i] * dt
+        node_f[N_XP, i] += node_f[N_AUP, i] * dt
+    return STEP_OK
 
 
 update_cells, update_cells_parallel = loop_kernels(_update_cells)
 
 
 @njit(**JIT)
-def _move_nodes(cell_f, node_f, dt, diag, flags):
-    """The first failed cell, else the node positions (5.7) moved."""
-    for j in range(cell_f.shape[1]):
+def _first_flagged(flags, diag):
+    """Report the first cell that failed its update."""
+    for j in range(flags.shape[0]):
         if flags[j] != 0:
             diag[D_INDEX] = j
             diag[D_WHAT] = 1
-            return STEP_NONFINITE
-    for i in range(node_f.shape[1]):
-        node_f[N_XM, i] += node_f[N_AUM, i] * dt
-        node_f[N_XP, i] += node_f[N_AUP, i] * dt
-    return STEP_OK
+            break
+    return STEP_NONFINITE
 
 
 @njit(**JIT)
@@ -568,14 +575,17 @@ def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
         diag[D_INDEX] = node_f.shape[1] - 1
         diag[D_WHAT] = 0
         return status, 0.0, n_events
-    dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_max, eps)
+    dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_max, eps, threads)
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
     if threads is None:
         time_average_nodes(node_f, node_i, dt)
     else:
         time_average_nodes_parallel(node_f, node_i, dt)
-    accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
+    if threads is None:
+        accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
+    else:
+        accumulate_damage_parallel(params, cell_f, cell_i, node_f, node_i, dt)
     # the faces are rebuilt below: meanwhile their first row serves as the per-cell flags
     if threads is None:
         status = update_cells(params, cell_f, cell_i, node_f, dt, diag, faces[0])
