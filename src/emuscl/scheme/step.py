@@ -8,7 +8,8 @@ The steps (i)-(vi) of the paper's summary:
    vacuum opens where (3.2)/(5.3a) holds, an open vacuum narrower than epsilon is
    treated as closed again (its slabs collide: the Riemann problem decides);
 3. the GRP time derivatives (4.4)-(4.7) (order 2 only), in the same loop over nodes;
-4. the time step (5.10)-(5.12), see :mod:`emuscl.scheme.timestep`;
+4. the time step (5.10)-(5.12), see :mod:`emuscl.scheme.timestep` (its last check leaves
+   the time-averaged node values (5.1d,e) of the step);
 5. the conservative update (5.1) with the time-averaged node values (5.1d,e), the cell
    pressures (5.4)-(5.6), the node positions (5.7), Tuler-Butcher damage (5.3b);
 6. the new slopes (5.2c) from the time-averaged node values, limited by van Leer's
@@ -60,7 +61,7 @@ from .grid import (
     N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER, NI_KM, NI_KP, NI_STATUS, NI_TB, NI_VAC,
     STEP_DT_COLLAPSED, STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED,
 )
-from .timestep import choose_time_step
+from .timestep import cfl_bound, choose_time_step
 
 # Face rows of the scratch array: left face V, u, P; right face V, u, P.
 F_VL, F_UL, F_PL, F_VR, F_UR, F_PR = range(6)
@@ -149,10 +150,11 @@ def _record_event(events, n_events, node, kind, cause):
     return n_events
 
 
-def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, eps, events,
-                          diag):
-    """Riemann problems at nodes 1..n-1 with vacuum opening and closing, and their GRP
-    time derivatives (4.4)-(4.7) (zero for order 1).
+def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl,
+                          dt_max, events, diag):
+    """Riemann problems at nodes 1..n-1 with vacuum opening and closing, their GRP
+    time derivatives (4.4)-(4.7) (zero for order 1), and the step bound (5.10) of the
+    slab ends at these nodes (at most ``dt_max``).
 
     Each node sets its star values; a node that fails sets NI_STATUS, one where a vacuum
     opens or closes NI_EVENT (1 open, 2 close), and both rows are zero again after the
@@ -163,8 +165,9 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     The borders of a vacuum narrower than ``eps`` that the Riemann problem keeps open
     move at their star velocities: their accelerations (4.6) could close it within
     the step against the solution at the node, and (5.12) would then cut the step to
-    nothing. Returns (status, number of events)."""
+    nothing. Returns (status, number of events, step bound)."""
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
+    dt_cfl = dt_max
     for i in prange(1, node_f.shape[1] - 1):
         row_l = cell_i[CI_ROW, i - 1]
         row_r = cell_i[CI_ROW, i]
@@ -210,6 +213,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             node_f[N_UTP, i] = ut_r
             node_f[N_PTM, i] = 0.0
             node_f[N_PTP, i] = 0.0
+            bound = cfl_bound(dt_max, cfl, cell_f[C_DM, i - 1], w_l)
+            dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, cell_f[C_DM, i], w_r))
             continue
         res = solve_node(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v, node_f[N_PGUESS, i])
         if res[R_STATUS] != OK:
@@ -259,9 +264,12 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         node_f[N_UTP, i] = du_dt
         node_f[N_PTM, i] = dp_dt
         node_f[N_PTP, i] = dp_dt
+        bound = cfl_bound(dt_max, cfl, cell_f[C_DM, i - 1], res[R_W_LEFT])
+        dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, cell_f[C_DM, i], res[R_W_RIGHT]))
     if marked == 0:
-        return STEP_OK, 0
-    return _gather_nodes(node_i, events, diag)
+        return STEP_OK, 0, dt_cfl
+    status, n_events = _gather_nodes(node_i, events, diag)
+    return status, n_events, dt_cfl
 
 
 solve_interior_nodes, solve_interior_nodes_parallel = loop_kernels(_solve_interior_nodes)
@@ -377,31 +385,14 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
     return STEP_OK, n_events
 
 
-def _time_average_nodes(node_f, node_i, dt):
-    """<u>, <P> (5.1d,e) and <V> (V_t = -P_t/C*^2 along the node) on both sides.
-
-    The next step's root-finder starts at each closed interior node from the GRP's
-    prediction P* + dt (dP/dt)* of its pressure at the end of this step."""
-    n_nodes = node_f.shape[1]
-    for i in prange(n_nodes):
-        if 0 < i < n_nodes - 1 and node_i[NI_VAC, i] == 0:
-            node_f[N_PGUESS, i] = node_f[N_PSM, i] + dt * node_f[N_PTM, i]
-        node_f[N_AUM, i] = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
-        node_f[N_AUP, i] = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
-        node_f[N_APM, i] = node_f[N_PSM, i] + 0.5 * dt * node_f[N_PTM, i]
-        node_f[N_APP, i] = node_f[N_PSP, i] + 0.5 * dt * node_f[N_PTP, i]
-        cm = node_f[N_CM, i]
-        cp = node_f[N_CP, i]
-        node_f[N_AVM, i] = node_f[N_VM, i] - (0.5 * dt * node_f[N_PTM, i] / (cm * cm) if cm > 0.0 else 0.0)
-        node_f[N_AVP, i] = node_f[N_VP, i] - (0.5 * dt * node_f[N_PTP, i] / (cp * cp) if cp > 0.0 else 0.0)
-
-
-time_average_nodes, time_average_nodes_parallel = loop_kernels(_time_average_nodes)
-
-
 def _accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
     """Tuler-Butcher sum (5.3b) at the interior nodes of each solid from the mean cell
     pressure of the step's start; a node reaching K cracks (phi = 0 in (2.11))."""
+    fatigue = False
+    for row in range(params.shape[0]):
+        fatigue = fatigue or has_fatigue(params, row, row)
+    if not fatigue:
+        return
     for i in prange(1, node_f.shape[1] - 1):
         row_l = cell_i[CI_ROW, i - 1]
         row_r = cell_i[CI_ROW, i]
@@ -556,11 +547,11 @@ def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
     step that succeeds leaves the next step's there (the last pass builds them), so a
     run of steps reconstructs only once (:func:`emuscl.scheme.run.advance_many`)."""
     if threads is None:
-        status, n_events = solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces,
-                                                order, eps, events, diag)
+        status, n_events, dt_nodes = solve_interior_nodes(
+            params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl, dt_max, events, diag)
     else:
-        status, n_events = solve_interior_nodes_parallel(params, cell_f, cell_i, node_f, node_i,
-                                                         faces, order, eps, events, diag)
+        status, n_events, dt_nodes = solve_interior_nodes_parallel(
+            params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl, dt_max, events, diag)
     if status != STEP_OK:
         return status, 0.0, n_events
     status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[0],
@@ -575,13 +566,9 @@ def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
         diag[D_INDEX] = node_f.shape[1] - 1
         diag[D_WHAT] = 0
         return status, 0.0, n_events
-    dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_max, eps, threads)
+    dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_nodes, eps, threads)
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
-    if threads is None:
-        time_average_nodes(node_f, node_i, dt)
-    else:
-        time_average_nodes_parallel(node_f, node_i, dt)
     if threads is None:
         accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
     else:

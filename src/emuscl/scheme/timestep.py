@@ -7,43 +7,65 @@ on dt through (5.1d)) every slab must keep a positive width and every open vacuu
 non-negative gap; the step is shortened until both hold. A vacuum that would close
 within the step sets the step to its closing time (5.12). A gas cell must also keep a
 positive internal energy.
+
+The node loop takes the minimum of (5.10) over its slab ends as it solves
+(:func:`cfl_bound`); :func:`choose_time_step` adds the two domain ends and shortens the
+step. Its check of each slab computes the time-averaged node values (5.1d,e) at the
+candidate step anyway, so it stores them (:func:`average_node`): after it returns they
+belong to the step it returned.
 """
 
 from __future__ import annotations
 
 from numba import njit, prange
 
-from ..eos import JIT, loop_kernels
+from ..eos import INLINE, JIT, loop_kernels
 from ..materials import GAS, PHASE
 from .grid import (
-    C_DM, C_E, C_U, C_V, CI_ROW, N_APM, N_APP, N_USM, N_USP, N_UTM, N_UTP,
-    N_PSM, N_PSP, N_PTM, N_PTP, N_WM, N_WP, N_XM, N_XP, NI_VAC,
+    C_DM, C_E, C_U, C_V, CI_ROW, N_APM, N_APP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP,
+    N_PGUESS, N_PSM, N_PSP, N_PTM, N_PTP, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM,
+    N_WP, N_XM, N_XP, NI_VAC,
 )
 
 MAX_REDUCTIONS = 60
 
 
-def _cfl_time_step(cell_f, node_f, cfl, dt_max):
-    """(5.10) over all cells."""
-    dt = dt_max
-    for j in prange(cell_f.shape[1]):
-        w = max(node_f[N_WP, j], node_f[N_WM, j + 1])
-        if w > 0.0:
-            dt = min(dt, cfl * cell_f[C_DM, j] / (2.0 * w))
-    return dt
+@njit(**INLINE)
+def cfl_bound(dt, cfl, dm, w):
+    """min(dt, (5.10) for a slab end of mass dm whose leading wave has speed w)."""
+    return min(dt, cfl * dm / (2.0 * w)) if w > 0.0 else dt
 
 
-cfl_time_step, cfl_time_step_parallel = loop_kernels(_cfl_time_step)
+@njit(**INLINE)
+def average_node(node_f, node_i, i, dt):
+    """<u>, <P> (5.1d,e) and <V> (V_t = -P_t/C*^2 along the node) on both sides of node i.
+
+    The next step's root-finder starts at a closed interior node from the GRP's
+    prediction P* + dt (dP/dt)* of its pressure at the end of this step."""
+    if 0 < i < node_f.shape[1] - 1 and node_i[NI_VAC, i] == 0:
+        node_f[N_PGUESS, i] = node_f[N_PSM, i] + dt * node_f[N_PTM, i]
+    node_f[N_AUM, i] = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
+    node_f[N_AUP, i] = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
+    node_f[N_APM, i] = node_f[N_PSM, i] + 0.5 * dt * node_f[N_PTM, i]
+    node_f[N_APP, i] = node_f[N_PSP, i] + 0.5 * dt * node_f[N_PTP, i]
+    cm = node_f[N_CM, i]
+    cp = node_f[N_CP, i]
+    node_f[N_AVM, i] = node_f[N_VM, i] - (0.5 * dt * node_f[N_PTM, i] / (cm * cm) if cm > 0.0 else 0.0)
+    node_f[N_AVP, i] = node_f[N_VP, i] - (0.5 * dt * node_f[N_PTP, i] / (cp * cp) if cp > 0.0 else 0.0)
 
 
 def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
     """0 if dt is admissible; otherwise a shorter candidate step (> 0) or -1 to halve.
+    Stores every node's time averages at dt (:func:`average_node`).
 
     Both reductions (a count and a minimum) are exact in any order."""
     shorter = dt
     bad = 0
     n = cell_f.shape[1]
     for j in prange(n):
+        average_node(node_f, node_i, j, dt)
+        if j == n - 1:
+            average_node(node_f, node_i, n, dt)
         u_left = node_f[N_USP, j] + 0.5 * dt * node_f[N_UTP, j]
         u_right = node_f[N_USM, j + 1] + 0.5 * dt * node_f[N_UTM, j + 1]
         lam = dt / cell_f[C_DM, j]
@@ -76,14 +98,15 @@ violation, violation_parallel = loop_kernels(_violation)
 
 
 @njit(**JIT)
-def choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_max, eps, threads):
-    """The step: (5.10), then shortened until (5.11) and (5.12) hold exactly.
+def choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_nodes, eps, threads):
+    """The step: (5.10) from ``dt_nodes`` (the interior nodes' bound, see
+    :func:`cfl_bound`) and the domain's end nodes, then shortened until (5.11) and (5.12)
+    hold exactly. Leaves the time averages at the returned step in ``node_f``.
 
     ``threads`` as in :func:`emuscl.scheme.step.advance`: None for the serial loops."""
-    if threads is None:
-        dt = cfl_time_step(cell_f, node_f, cfl, dt_max)
-    else:
-        dt = cfl_time_step_parallel(cell_f, node_f, cfl, dt_max)
+    n = cell_f.shape[1]
+    dt = cfl_bound(dt_nodes, cfl, cell_f[C_DM, 0], node_f[N_WP, 0])
+    dt = cfl_bound(dt, cfl, cell_f[C_DM, n - 1], node_f[N_WM, n])
     for _ in range(MAX_REDUCTIONS):
         if threads is None:
             verdict = violation(params, cell_f, cell_i, node_f, node_i, dt, eps)
