@@ -40,6 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from emuscl.deck import load_deck, parse_deck  # noqa: E402
+from emuscl.scheme.grid import NI_ITER  # noqa: E402
 from emuscl.simulation import Simulation  # noqa: E402
 
 SOD = """
@@ -97,7 +98,7 @@ def throughput_table(sizes, repeat, step_cap):
                 sim, wall = timed_run(problem, repeat, max_steps=cap)
                 updates = sim.steps * sim.grid.n_cells
                 rows.append((name, sim.grid.n_cells, order, sim.steps, wall, updates / wall,
-                             float(np.mean(sim.grid.node_i[4][1:-1]))))
+                             float(np.mean(sim.grid.node_i[NI_ITER][1:-1]))))
     return rows
 
 

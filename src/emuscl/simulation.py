@@ -29,7 +29,7 @@ from .errors import InputError, NumericalFailure
 from .eos import water_volume
 from .scheme.diagnostics import N_DIAG, cell_output
 from .scheme.grid import (
-    BC_NAMES, C_DM, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW, N_DAMAGE, N_PSM, N_PV,
+    BC_NAMES, C_DM, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW, N_DAMAGE, N_PS, N_PV,
     N_USM, N_USP, N_XM, N_XP, NI_CRACKED, NI_VAC, STEP_DT_COLLAPSED, STEP_NONFINITE,
     STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid,
 )
@@ -360,7 +360,12 @@ class Simulation:
         writer = RunWriter.reopen(output)
         for name in ("cell_f", "cell_i", "node_f", "node_i"):
             target = getattr(g, name)
-            target[...] = np.asarray(ckpt[name], dtype=target.dtype)
+            stored_array = np.asarray(ckpt[name], dtype=target.dtype)
+            if stored_array.shape != target.shape:
+                raise InputError(f"{output}: --resume: checkpoint.{name} has shape "
+                                 f"{stored_array.shape}, this emuscl's grid {target.shape}: the "
+                                 "checkpoint was written by another version; start afresh")
+            target[...] = stored_array
         self.monitor[...] = np.asarray(ckpt["monitor"], dtype=float)
         self.t = float(ckpt["t"])
         self.steps = int(ckpt["steps"])

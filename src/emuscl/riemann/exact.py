@@ -116,7 +116,7 @@ def _kink_between(side, a, b):
     return lo <= side[S_P1] <= hi or lo <= side[S_P2] <= hi
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess):
     """Solve the Riemann problem between (V_l, u_l, P_l) and (V_r, u_r, P_r).
 
@@ -124,7 +124,24 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
     pressure (nan: the acoustic estimate), e.g. the node's P* of the previous step; it is
     not used when the two states differ by less than ``WEAK_JUMP`` (relative), where
     the acoustic estimate is closer.
+
+    The same valid state on both sides above p_v (a quiet region, most nodes of a run)
+    gives P* = P with no waves here, inlined into the caller; every other problem goes
+    to :func:`_solve_pair`.
     """
+    if (row_l >= 0 and row_l == row_r and V_l == V_r and u_l == u_r and P_l == P_r
+            and P_l > p_v and state_is_valid(params, row_l, V_l, u_l, P_l)):
+        side = side_state(params, row_l, V_l, P_l)
+        v_star, c_star, kind, w, b, c, d = side_waves(side, P_l)
+        return (OK, 0, P_l, u_l, u_l, v_star, v_star, c_star, c_star, side[S_C], side[S_C],
+                kind, kind, 0)
+    return _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
+
+
+@njit(**JIT)
+def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess):
+    """:func:`solve_node` for all but the quiet case: vacuum sides, validity, the vacuum
+    test and the root finding."""
     has_left = row_l >= 0
     has_right = row_r >= 0
     if has_left and not state_is_valid(params, row_l, V_l, u_l, P_l):
@@ -139,12 +156,7 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
     else:
         side_l = side_state(params, row_r, V_r, P_r)
     if same and has_left:
-        if P_l > p_v:
-            # the same state on both sides (a quiet region): P* = P, no waves, F(p_v) < 0
-            v_star, c_star, kind, w, b, c, d = side_waves(side_l, P_l)
-            return (OK, 0, P_l, u_l, u_l, v_star, v_star, c_star, c_star, side_l[S_C],
-                    side_l[S_C], kind, kind, 0)
-        side_r = side_l
+        side_r = side_l  # at or below p_v: the vacuum test decides
     elif has_right:
         side_r = side_state(params, row_r, V_r, P_r)
     else:

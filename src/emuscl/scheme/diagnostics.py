@@ -7,7 +7,7 @@ from numba import njit
 from ..eos import JIT, specific_internal_energy
 from ..materials import PHASE, SOLID, WATER
 from .grid import (
-    C_DM, C_E, C_P, C_TAU, C_U, C_V, CI_LAYER, CI_ROW, N_APM, N_APP, N_AUM, N_AUP,
+    C_DM, C_E, C_P, C_TAU, C_U, C_V, CI_LAYER, CI_ROW, N_AP, N_AUM, N_AUP,
     N_XM, N_XP, NI_VAC,
 )
 
@@ -49,11 +49,11 @@ def probe_values(node_f, probe_nodes, probe_sides, out, offset):
         i = probe_nodes[k]
         if probe_sides[k] < 0:
             out[offset + 3 * k] = node_f[N_AUM, i]
-            out[offset + 3 * k + 1] = node_f[N_APM, i]
+            out[offset + 3 * k + 1] = node_f[N_AP, i]
             out[offset + 3 * k + 2] = node_f[N_XM, i]
         else:
             out[offset + 3 * k] = node_f[N_AUP, i]
-            out[offset + 3 * k + 1] = node_f[N_APP, i]
+            out[offset + 3 * k + 1] = node_f[N_AP, i]
             out[offset + 3 * k + 2] = node_f[N_XP, i]
 
 

@@ -23,15 +23,19 @@ N_CELL_F = 9
 CI_ROW, CI_LAYER = range(2)
 N_CELL_I = 2
 
-# Node float rows.
+# Node float rows. A suffix M is the left slab's end (x_minus), P the right slab's;
+# the star pressure, its time derivative and its time average are one value for both
+# ends (P* at a closed node, 0 on both borders of a vacuum). W_M, W_P (leading wave
+# speeds) are kept for the domain's two end nodes only: interior nodes fold theirs into
+# the step bound (5.10) as they are solved.
 (N_XM, N_XP, N_DAMAGE, N_PGUESS, N_PV,
- N_USM, N_USP, N_PSM, N_PSP, N_UTM, N_UTP, N_PTM, N_PTP,
+ N_USM, N_USP, N_PS, N_UTM, N_UTP, N_PT,
  N_CM, N_CP, N_VM, N_VP, N_WM, N_WP,
- N_AUM, N_AUP, N_APM, N_APP, N_AVM, N_AVP) = range(25)
-N_NODE_F = 25
+ N_AUM, N_AUP, N_AP, N_AVM, N_AVP) = range(22)
+N_NODE_F = 22
 # Node int rows.
-(NI_VAC, NI_CRACKED, NI_KM, NI_KP, NI_ITER, NI_TB, NI_STATUS, NI_EVENT, NI_CAUSE) = range(9)
-N_NODE_I = 9
+(NI_VAC, NI_CRACKED, NI_ITER, NI_TB, NI_STATUS, NI_EVENT, NI_CAUSE) = range(7)
+N_NODE_I = 7
 
 # Boundary kinds.
 BC_VACUUM, BC_WALL, BC_TRANSMISSIVE, BC_VELOCITY, BC_PRESSURE = range(5)

@@ -11,7 +11,7 @@ from numba import njit
 
 from ..eos import JIT
 from .diagnostics import N_DIAG, first_tangled_node, probe_values, step_diagnostics
-from .grid import N_PSM, N_PSP, N_PV, NI_CRACKED, NI_VAC, STEP_OK, STEP_TANGLED
+from .grid import N_PS, N_PV, NI_CRACKED, NI_VAC, STEP_OK, STEP_TANGLED
 from .step import D_INDEX, D_WHAT, advance_from_faces, reconstruct_faces, reconstruct_faces_parallel
 
 # Columns of a step row: t after the step, dt, the diagnostics, then 3 per probe.
@@ -70,8 +70,7 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
         for i in range(n_nodes):
             # cracked before this step's solve: its threshold p_v was 0 (phi = 0 in (2.11))
             if node_i[NI_CRACKED, i] != 0 and node_i[NI_VAC, i] == 0 and node_f[N_PV, i] == 0.0:
-                monitor[M_CRACKED_MIN_P] = min(monitor[M_CRACKED_MIN_P], node_f[N_PSM, i],
-                                               node_f[N_PSP, i])
+                monitor[M_CRACKED_MIN_P] = min(monitor[M_CRACKED_MIN_P], node_f[N_PS, i])
         t = t_new
         taken += 1
     return status, t, taken, n_events

@@ -56,9 +56,9 @@ from .boundary import boundary_node, free_surface
 from .fracture import damage_rate, has_fatigue, node_threshold, threshold_volume
 from .grid import (
     C_DM, C_E, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW,
-    N_APM, N_APP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PSM,
-    N_PSP, N_PTM, N_PTP, N_PV, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM, N_WP,
-    N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER, NI_KM, NI_KP, NI_STATUS, NI_TB, NI_VAC,
+    N_AP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PS,
+    N_PT, N_PV, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM, N_WP,
+    N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER, NI_STATUS, NI_TB, NI_VAC,
     STEP_DT_COLLAPSED, STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED,
 )
 from .timestep import cfl_bound, choose_time_step
@@ -178,7 +178,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         ur = faces[F_UL, i]
         pr = faces[F_PL, i]
         p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
-        node_f[N_PV, i] = p_v
+        if node_f[N_PV, i] != p_v:  # a read is cheaper than a write that changes nothing
+            node_f[N_PV, i] = p_v
         gap = node_f[N_XP, i] - node_f[N_XM, i]
         if node_i[NI_VAC, i] != 0 and gap > eps:
             status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, -1.0)
@@ -189,16 +190,11 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
                 continue
             node_f[N_USM, i] = u_l
             node_f[N_USP, i] = u_r
-            node_f[N_PSM, i] = 0.0
-            node_f[N_PSP, i] = 0.0
+            node_f[N_PS, i] = 0.0
             node_f[N_VM, i] = v_l
             node_f[N_VP, i] = v_r
             node_f[N_CM, i] = c_l
             node_f[N_CP, i] = c_r
-            node_f[N_WM, i] = w_l
-            node_f[N_WP, i] = w_r
-            node_i[NI_KM, i] = k_l
-            node_i[NI_KP, i] = k_r
             node_i[NI_ITER, i] = 0
             ut_l = 0.0
             ut_r = 0.0
@@ -211,8 +207,7 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
                     cell_f[C_SP, i] / cell_f[C_DM, i], 1.0)
             node_f[N_UTM, i] = ut_l
             node_f[N_UTP, i] = ut_r
-            node_f[N_PTM, i] = 0.0
-            node_f[N_PTP, i] = 0.0
+            node_f[N_PT, i] = 0.0
             bound = cfl_bound(dt_max, cfl, cell_f[C_DM, i - 1], w_l)
             dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, cell_f[C_DM, i], w_r))
             continue
@@ -223,16 +218,11 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             continue
         node_f[N_USM, i] = res[R_U_LEFT]
         node_f[N_USP, i] = res[R_U_RIGHT]
-        node_f[N_PSM, i] = res[R_P]
-        node_f[N_PSP, i] = res[R_P]
+        node_f[N_PS, i] = res[R_P]
         node_f[N_VM, i] = res[R_V_LEFT]
         node_f[N_VP, i] = res[R_V_RIGHT]
         node_f[N_CM, i] = res[R_C_LEFT]
         node_f[N_CP, i] = res[R_C_RIGHT]
-        node_f[N_WM, i] = res[R_W_LEFT]
-        node_f[N_WP, i] = res[R_W_RIGHT]
-        node_i[NI_KM, i] = res[R_KIND_LEFT]
-        node_i[NI_KP, i] = res[R_KIND_RIGHT]
         node_i[NI_ITER, i] = res[R_ITERATIONS]
         if res[R_VACUUM] != 0:
             if node_i[NI_VAC, i] == 0:
@@ -253,7 +243,10 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             marked += 1
         du_dt = 0.0
         dp_dt = 0.0
-        if order == 2 and res[R_VACUUM] == 0:  # an open vacuum here is narrower than eps
+        flat = (cell_f[C_SU, i - 1] == 0.0 and cell_f[C_SP, i - 1] == 0.0
+                and cell_f[C_SU, i] == 0.0 and cell_f[C_SP, i] == 0.0)  # (4.4) gives 0
+        # an open vacuum here is narrower than eps (see above)
+        if order == 2 and res[R_VACUUM] == 0 and not flat:
             du_dt, dp_dt = node_time_derivatives(
                 res[R_KIND_LEFT], res[R_W_LEFT], res[R_C_LEFT],
                 cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
@@ -262,8 +255,7 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
                 cell_f[C_SU, i] / cell_f[C_DM, i], cell_f[C_SP, i] / cell_f[C_DM, i])
         node_f[N_UTM, i] = du_dt
         node_f[N_UTP, i] = du_dt
-        node_f[N_PTM, i] = dp_dt
-        node_f[N_PTP, i] = dp_dt
+        node_f[N_PT, i] = dp_dt
         bound = cfl_bound(dt_max, cfl, cell_f[C_DM, i - 1], res[R_W_LEFT])
         dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, cell_f[C_DM, i], res[R_W_RIGHT]))
     if marked == 0:
@@ -355,12 +347,10 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
     if right_end:
         node_f[N_USM, i] = u_mat
         node_f[N_USP, i] = u_out
-        node_f[N_PSM, i] = p_star
-        node_f[N_PSP, i] = p_star
+        node_f[N_PS, i] = p_star
         node_f[N_UTM, i] = ut_mat
         node_f[N_UTP, i] = ut_out
-        node_f[N_PTM, i] = pt_mat
-        node_f[N_PTP, i] = pt_mat
+        node_f[N_PT, i] = pt_mat
         node_f[N_VM, i] = v_star
         node_f[N_CM, i] = c_star
         node_f[N_WM, i] = w
@@ -370,12 +360,10 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
     else:
         node_f[N_USP, i] = u_mat
         node_f[N_USM, i] = u_out
-        node_f[N_PSM, i] = p_star
-        node_f[N_PSP, i] = p_star
+        node_f[N_PS, i] = p_star
         node_f[N_UTP, i] = ut_mat
         node_f[N_UTM, i] = ut_out
-        node_f[N_PTM, i] = pt_mat
-        node_f[N_PTP, i] = pt_mat
+        node_f[N_PT, i] = pt_mat
         node_f[N_VP, i] = v_star
         node_f[N_CP, i] = c_star
         node_f[N_WP, i] = w
@@ -419,8 +407,8 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
         lam = dt / cell_f[C_DM, j]
         u_left = node_f[N_AUP, j]
         u_right = node_f[N_AUM, j + 1]
-        p_left = node_f[N_APP, j]
-        p_right = node_f[N_APM, j + 1]
+        p_left = node_f[N_AP, j]
+        p_right = node_f[N_AP, j + 1]
         V_old = cell_f[C_V, j]
         V_new = V_old + lam * (u_right - u_left)
         u_new = cell_f[C_U, j] - lam * (p_right - p_left)
@@ -491,7 +479,7 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
         else:
             row = cell_i[CI_ROW, j]
             raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
-            raw_p = node_f[N_APM, j + 1] - node_f[N_APP, j]
+            raw_p = node_f[N_AP, j + 1] - node_f[N_AP, j]
             back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
             forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
             back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]

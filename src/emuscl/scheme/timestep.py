@@ -22,8 +22,8 @@ from numba import njit, prange
 from ..eos import INLINE, JIT, loop_kernels
 from ..materials import GAS, PHASE
 from .grid import (
-    C_DM, C_E, C_U, C_V, CI_ROW, N_APM, N_APP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP,
-    N_PGUESS, N_PSM, N_PSP, N_PTM, N_PTP, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM,
+    C_DM, C_E, C_U, C_V, CI_ROW, N_AP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP,
+    N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM,
     N_WP, N_XM, N_XP, NI_VAC,
 )
 
@@ -43,15 +43,14 @@ def average_node(node_f, node_i, i, dt):
     The next step's root-finder starts at a closed interior node from the GRP's
     prediction P* + dt (dP/dt)* of its pressure at the end of this step."""
     if 0 < i < node_f.shape[1] - 1 and node_i[NI_VAC, i] == 0:
-        node_f[N_PGUESS, i] = node_f[N_PSM, i] + dt * node_f[N_PTM, i]
+        node_f[N_PGUESS, i] = node_f[N_PS, i] + dt * node_f[N_PT, i]
     node_f[N_AUM, i] = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
     node_f[N_AUP, i] = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
-    node_f[N_APM, i] = node_f[N_PSM, i] + 0.5 * dt * node_f[N_PTM, i]
-    node_f[N_APP, i] = node_f[N_PSP, i] + 0.5 * dt * node_f[N_PTP, i]
+    node_f[N_AP, i] = node_f[N_PS, i] + 0.5 * dt * node_f[N_PT, i]
     cm = node_f[N_CM, i]
     cp = node_f[N_CP, i]
-    node_f[N_AVM, i] = node_f[N_VM, i] - (0.5 * dt * node_f[N_PTM, i] / (cm * cm) if cm > 0.0 else 0.0)
-    node_f[N_AVP, i] = node_f[N_VP, i] - (0.5 * dt * node_f[N_PTP, i] / (cp * cp) if cp > 0.0 else 0.0)
+    node_f[N_AVM, i] = node_f[N_VM, i] - (0.5 * dt * node_f[N_PT, i] / (cm * cm) if cm > 0.0 else 0.0)
+    node_f[N_AVP, i] = node_f[N_VP, i] - (0.5 * dt * node_f[N_PT, i] / (cp * cp) if cp > 0.0 else 0.0)
 
 
 def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
@@ -73,8 +72,8 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
         if not V_new > 0.0:
             bad += 1
         elif int(params[cell_i[CI_ROW, j], PHASE]) == GAS:
-            p_left = node_f[N_PSP, j] + 0.5 * dt * node_f[N_PTP, j]
-            p_right = node_f[N_PSM, j + 1] + 0.5 * dt * node_f[N_PTM, j + 1]
+            p_left = node_f[N_PS, j] + 0.5 * dt * node_f[N_PT, j]
+            p_right = node_f[N_PS, j + 1] + 0.5 * dt * node_f[N_PT, j + 1]
             u_new = cell_f[C_U, j] - lam * (p_right - p_left)
             E_new = cell_f[C_E, j] - lam * (u_right * p_right - u_left * p_left)
             if not E_new - 0.5 * u_new * u_new > 0.0:
