@@ -366,3 +366,24 @@ def test_flagship_runs_to_10_ms_with_repeated_cavitation(tmp_path):
     assert closes.sum() > 0
     assert np.any(opens >= 2)  # some water node cavitates, closes and cavitates again
     assert sim.monitor[0] >= 0.0
+
+
+def test_resume_from_a_checkpoint_of_another_grid_layout_is_an_input_error(tmp_path):
+    """A checkpoint whose node arrays have another number of rows (an older emuscl) is
+    refused with the file and the array named, and the run is not touched."""
+    from emuscl.output import RunWriter, read_group
+
+    problem = load_deck(FLAGSHIP)
+    out = tmp_path / "old.nc"
+    Simulation(problem).run(out, checkpoint_every=CheckpointSchedule(steps=5), max_steps=10)
+    checkpoint = read_group(out, "checkpoint")
+    checkpoint["node_f"] = np.vstack([checkpoint["node_f"], checkpoint["node_f"][:1]])
+    writer = RunWriter.reopen(out)
+    writer.write_group("checkpoint", checkpoint)
+    writer.close()
+    with open_run(out) as before:
+        steps_before = before.sizes["step"]
+    with pytest.raises(InputError, match=r"old\.nc: --resume: checkpoint\.node_f has shape"):
+        Simulation(problem).run(out, resume=True)
+    with open_run(out) as after:
+        assert after.sizes["step"] == steps_before
