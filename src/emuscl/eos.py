@@ -60,9 +60,10 @@ INLINE = dict(JIT, forceinline=True)
 PJIT = dict(JIT_ALLOCATING, parallel=True)  # a prange reduction allocates its partial sums
 
 
-def loop_kernels(function):
-    """Compile a ``prange`` loop twice: on one thread (``JIT``, prange runs as range) and
-    over threads (``PJIT``). Returns (serial, parallel).
+def loop_kernels(function, allocating=False):
+    """Compile a ``prange`` loop twice: on one thread (``JIT``, prange runs as range;
+    ``JIT_ALLOCATING`` if the loop allocates a scratch array) and over threads
+    (``PJIT``). Returns (serial, parallel).
 
     The parallel copy is a new function object named ``<name>_parallel`` with the same
     code, so that Numba's cache (keyed on the qualified name, not on the ``parallel``
@@ -78,7 +79,7 @@ def loop_kernels(function):
     twin.__qualname__ = function.__qualname__ + "_parallel"
     twin.__doc__ = function.__doc__
     twin.__module__ = function.__module__
-    return njit(**JIT)(function), njit(**PJIT)(twin)
+    return njit(**(JIT_ALLOCATING if allocating else JIT))(function), njit(**PJIT)(twin)
 
 
 @njit(**JIT)

@@ -2,44 +2,75 @@
 
 from __future__ import annotations
 
-from numba import njit
+import numpy as np
+from numba import njit, prange
 
-from ..eos import JIT, specific_internal_energy
+from ..eos import JIT, loop_kernels, specific_internal_energy
 from ..materials import PHASE, SOLID, WATER
 from .grid import (
     C_DM, C_E, C_P, C_TAU, C_U, C_V, CI_LAYER, CI_ROW, N_AP, N_AUM, N_AUP,
-    N_XM, N_XP, NI_VAC,
+    N_PS, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
 )
 
 (D_SCS, D_SCS_SOLID, D_SCS_WATER, D_SCS_INTERFACE, D_MASS, D_MOMENTUM) = range(6)
 N_DIAG = 6
 
 
-@njit(**JIT)
-def step_diagnostics(params, cell_f, cell_i, node_f, node_i, out):
+# Cells (and nodes) per block of the diagnostics' sums; fixed, so that the sums do not
+# depend on the number of threads.
+DIAG_BLOCK = 4096
+
+
+def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest):
     """Fill ``out[:6]``: SCS = sum (x_plus - x_minus) over open vacuums, split into spall
     (solid on both sides), cavitation (water on both sides) and layer interfaces;
-    total mass and momentum."""
-    for k in range(N_DIAG):
-        out[k] = 0.0
+    total mass and momentum. Returns the lower of ``lowest`` and the lowest star
+    pressure at a closed node cracked before this step's solve (its threshold p_v was
+    0, phi = 0 in (2.11)).
+
+    Each block of ``DIAG_BLOCK`` nodes and cells is summed in order, then the blocks in
+    order: the result is the same for any number of threads (and below ``DIAG_BLOCK``
+    cells the plain sum in node and cell order)."""
     n = cell_f.shape[1]
-    for i in range(n + 1):
-        if node_i[NI_VAC, i] == 0:
-            continue
-        gap = node_f[N_XP, i] - node_f[N_XM, i]
-        out[D_SCS] += gap
-        if 0 < i < n:
-            phase_l = int(params[cell_i[CI_ROW, i - 1], PHASE])
-            phase_r = int(params[cell_i[CI_ROW, i], PHASE])
-            if cell_i[CI_LAYER, i - 1] != cell_i[CI_LAYER, i]:
-                out[D_SCS_INTERFACE] += gap
-            elif phase_l == SOLID and phase_r == SOLID:
-                out[D_SCS_SOLID] += gap
-            elif phase_l == WATER and phase_r == WATER:
-                out[D_SCS_WATER] += gap
-    for j in range(n):
-        out[D_MASS] += cell_f[C_DM, j]
-        out[D_MOMENTUM] += cell_f[C_DM, j] * cell_f[C_U, j]
+    n_blocks = n // DIAG_BLOCK + 1  # nodes 0..n
+    partial = np.empty((n_blocks, N_DIAG))
+    for block in prange(n_blocks):
+        start = block * DIAG_BLOCK
+        scs = scs_solid = scs_water = scs_interface = mass = momentum = 0.0
+        for i in range(start, min(start + DIAG_BLOCK, n + 1)):
+            if i < n:
+                mass += cell_f[C_DM, i]
+                momentum += cell_f[C_DM, i] * cell_f[C_U, i]
+            if node_i[NI_VAC, i] == 0:
+                if node_i[NI_CRACKED, i] != 0 and node_f[N_PV, i] == 0.0:
+                    lowest = min(lowest, node_f[N_PS, i])
+                continue
+            gap = node_f[N_XP, i] - node_f[N_XM, i]
+            scs += gap
+            if 0 < i < n:
+                phase_l = int(params[cell_i[CI_ROW, i - 1], PHASE])
+                phase_r = int(params[cell_i[CI_ROW, i], PHASE])
+                if cell_i[CI_LAYER, i - 1] != cell_i[CI_LAYER, i]:
+                    scs_interface += gap
+                elif phase_l == SOLID and phase_r == SOLID:
+                    scs_solid += gap
+                elif phase_l == WATER and phase_r == WATER:
+                    scs_water += gap
+        partial[block, D_SCS] = scs
+        partial[block, D_SCS_SOLID] = scs_solid
+        partial[block, D_SCS_WATER] = scs_water
+        partial[block, D_SCS_INTERFACE] = scs_interface
+        partial[block, D_MASS] = mass
+        partial[block, D_MOMENTUM] = momentum
+    for k in range(N_DIAG):
+        total = 0.0
+        for block in range(n_blocks):
+            total += partial[block, k]
+        out[k] = total
+    return lowest
+
+
+step_diagnostics, step_diagnostics_parallel = loop_kernels(_step_diagnostics, allocating=True)
 
 
 @njit(**JIT)

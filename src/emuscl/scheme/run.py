@@ -10,8 +10,10 @@ from __future__ import annotations
 from numba import njit
 
 from ..eos import JIT
-from .diagnostics import N_DIAG, first_tangled_node, probe_values, step_diagnostics
-from .grid import N_PS, N_PV, NI_CRACKED, NI_VAC, STEP_OK, STEP_TANGLED
+from .diagnostics import (
+    N_DIAG, first_tangled_node, probe_values, step_diagnostics, step_diagnostics_parallel,
+)
+from .grid import STEP_OK, STEP_TANGLED
 from .step import D_INDEX, D_WHAT, advance_from_faces, reconstruct_faces, reconstruct_faces_parallel
 
 # Columns of a step row: t after the step, dt, the diagnostics, then 3 per probe.
@@ -65,12 +67,13 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
         row = steps_out[taken]
         row[S_T] = t_new
         row[S_DT] = dt
-        step_diagnostics(params, cell_f, cell_i, node_f, node_i, row[S_DIAG:])
+        if threads is None:
+            monitor[M_CRACKED_MIN_P] = step_diagnostics(params, cell_f, cell_i, node_f, node_i,
+                                                        row[S_DIAG:], monitor[M_CRACKED_MIN_P])
+        else:
+            monitor[M_CRACKED_MIN_P] = step_diagnostics_parallel(
+                params, cell_f, cell_i, node_f, node_i, row[S_DIAG:], monitor[M_CRACKED_MIN_P])
         probe_values(node_f, probe_nodes, probe_sides, row, S_DIAG + N_DIAG)
-        for i in range(n_nodes):
-            # cracked before this step's solve: its threshold p_v was 0 (phi = 0 in (2.11))
-            if node_i[NI_CRACKED, i] != 0 and node_i[NI_VAC, i] == 0 and node_f[N_PV, i] == 0.0:
-                monitor[M_CRACKED_MIN_P] = min(monitor[M_CRACKED_MIN_P], node_f[N_PS, i])
         t = t_new
         taken += 1
     return status, t, taken, n_events

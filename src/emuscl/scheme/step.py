@@ -397,10 +397,12 @@ accumulate_damage, accumulate_damage_parallel = loop_kernels(_accumulate_damage)
 
 
 def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
-    """Conservative update (5.1), cell pressures (5.4)-(5.6), node positions (5.7).
+    """Conservative update (5.1) and cell pressures (5.4)-(5.6); the nodes move (5.7) in
+    the next pass (:func:`_new_slopes`), so that they stay where they were when a cell
+    fails.
 
     ``flags[j]`` becomes 1 where cell j would leave its EOS (that cell is kept); then
-    the first such cell is reported and the nodes are not moved."""
+    the first such cell is reported."""
     failed = 0
     for j in prange(cell_f.shape[1]):
         row = cell_i[CI_ROW, j]
@@ -426,9 +428,6 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
         cell_f[C_TAU, j] = tau_new
     if failed > 0:
         return _first_flagged(flags, diag)
-    for i in prange(node_f.shape[1]):
-        node_f[N_XM, i] += node_f[N_AUM, i] * dt
-        node_f[N_XP, i] += node_f[N_AUP, i] * dt
     return STEP_OK
 
 
@@ -461,13 +460,18 @@ def _van_leer(raw, back, forward):
 def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
     """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9)
     (order 2; order 1 keeps them zero), then the next step's face states of every cell
-    (:func:`cell_faces`).
+    (:func:`cell_faces`); cell j also moves node j (5.7), the last cell node n too.
 
     A cell next to a domain end has zero slopes. A cell next to an open vacuum has no
     neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
     other neighbour for both sides (a one-sided limiter), and zero if it has none."""
     n = cell_f.shape[1]
     for j in prange(n):
+        node_f[N_XM, j] += node_f[N_AUM, j] * dt
+        node_f[N_XP, j] += node_f[N_AUP, j] * dt
+        if j == n - 1:
+            node_f[N_XM, n] += node_f[N_AUM, n] * dt
+            node_f[N_XP, n] += node_f[N_AUP, n] * dt
         vac_left = node_i[NI_VAC, j] != 0
         vac_right = node_i[NI_VAC, j + 1] != 0
         if order != 2:

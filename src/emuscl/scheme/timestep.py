@@ -17,6 +17,8 @@ belong to the step it returned.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit, prange
 
 from ..eos import INLINE, JIT, loop_kernels
@@ -53,6 +55,21 @@ def average_node(node_f, node_i, i, dt):
     node_f[N_AVP, i] = node_f[N_VP, i] - (0.5 * dt * node_f[N_PT, i] / (cp * cp) if cp > 0.0 else 0.0)
 
 
+@njit(**INLINE)
+def closing_time(node_f, node_i, i, dt, eps):
+    """(5.12) at node i: inf unless an open vacuum there would close by more than eps/2
+    within dt; then the time at which its gap is eps/4."""
+    if node_i[NI_VAC, i] == 0:
+        return math.inf
+    gap = node_f[N_XP, i] - node_f[N_XM, i]
+    u_minus = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
+    u_plus = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
+    closing = u_minus - u_plus
+    if closing > 0.0 and gap - closing * dt < -0.5 * eps:
+        return (gap + 0.25 * eps) / closing
+    return math.inf
+
+
 def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
     """0 if dt is admissible; otherwise a shorter candidate step (> 0) or -1 to halve.
     Stores every node's time averages at dt (:func:`average_node`).
@@ -63,8 +80,10 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
     n = cell_f.shape[1]
     for j in prange(n):
         average_node(node_f, node_i, j, dt)
+        shorter = min(shorter, closing_time(node_f, node_i, j, dt, eps))
         if j == n - 1:
             average_node(node_f, node_i, n, dt)
+            shorter = min(shorter, closing_time(node_f, node_i, n, dt, eps))
         u_left = node_f[N_USP, j] + 0.5 * dt * node_f[N_UTP, j]
         u_right = node_f[N_USM, j + 1] + 0.5 * dt * node_f[N_UTM, j + 1]
         lam = dt / cell_f[C_DM, j]
@@ -78,14 +97,6 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
             E_new = cell_f[C_E, j] - lam * (u_right * p_right - u_left * p_left)
             if not E_new - 0.5 * u_new * u_new > 0.0:
                 bad += 1
-    for i in prange(node_f.shape[1]):
-        if node_i[NI_VAC, i] != 0:
-            gap = node_f[N_XP, i] - node_f[N_XM, i]
-            u_minus = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
-            u_plus = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
-            closing = u_minus - u_plus
-            if closing > 0.0 and gap - closing * dt < -0.5 * eps:
-                shorter = min(shorter, (gap + 0.25 * eps) / closing)
     if bad > 0:
         return -1.0
     if shorter < dt:
