@@ -103,9 +103,17 @@ def _failure(status, iterations):
 
 @njit(**INLINE)
 def _residual(side_l, side_r, du, P):
+    """(F, F', f_l, f_r, f_l', f_r') of (3.18) at P; inlined in the Newton loop."""
     fl, dfl = wave_curve(side_l, P)
     fr, dfr = wave_curve(side_r, P)
     return fl + fr + du, dfl + dfr, fl, fr, dfl, dfr
+
+
+@njit(**JIT)
+def _residual_call(side_l, side_r, du, P):
+    """:func:`_residual` as a call, for the rarely taken evaluations (the vacuum test
+    F(p_v), the final state after a bracket stop): one inlined copy is enough."""
+    return _residual(side_l, side_r, du, P)
 
 
 @njit(**INLINE)
@@ -144,25 +152,22 @@ def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess
     test and the root finding."""
     has_left = row_l >= 0
     has_right = row_r >= 0
+    iterations = 0
     if has_left and not state_is_valid(params, row_l, V_l, u_l, P_l):
-        return _failure(INVALID_STATE, 0)
+        return _failure(INVALID_STATE, iterations)
     same = row_l == row_r and V_l == V_r and u_l == u_r and P_l == P_r
     if has_right and not same and not state_is_valid(params, row_r, V_r, u_r, P_r):
-        return _failure(INVALID_STATE, 0)
+        return _failure(INVALID_STATE, iterations)
     if not has_left and not has_right:
         return (OK, 1, 0.0, 0.0, 0.0, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0, 0, 0, 0)
-    if has_left:
-        side_l = side_state(params, row_l, V_l, P_l)
-    else:
-        side_l = side_state(params, row_r, V_r, P_r)
-    if same and has_left:
-        side_r = side_l  # at or below p_v: the vacuum test decides
-    elif has_right:
-        side_r = side_state(params, row_r, V_r, P_r)
-    else:
-        side_r = side_state(params, row_l, V_l, P_l)
+    # a vacuum side takes the other side's summary (unused but well-formed); one call
+    # site each, as side_state is inlined
+    row_a, V_a, P_a = (row_l, V_l, P_l) if has_left else (row_r, V_r, P_r)
+    side_l = side_state(params, row_a, V_a, P_a)
+    row_b, V_b, P_b = (row_r, V_r, P_r) if has_right else (row_l, V_l, P_l)
+    side_r = side_l if same else side_state(params, row_b, V_b, P_b)  # same: at or below p_v
     if not has_left or not has_right:
-        return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, 0)
+        return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations)
 
     du = u_r - u_l
     c_l = side_l[S_C]
@@ -238,22 +243,22 @@ def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess
                 done = True
         if done:
             if not lo_known:  # ... unless F(p_v) >= 0 (then F > 0 here is rounding)
-                f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual(side_l, side_r, du, p_v)
+                f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual_call(side_l, side_r, du, p_v)
                 if not math.isfinite(f_lo):
                     return _failure(INVALID_STATE, iterations)
                 if f_lo >= 0.0:
-                    return _vacuum_result(side_l, u_l, side_r, u_r, True, True, iterations)
+                    return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations)
             converged = True
             evaluated = True
             break
         P_prev = P
         dF_prev = dF
         if not (lo < P_new < hi) and not lo_known:
-            f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual(side_l, side_r, du, p_v)
+            f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual_call(side_l, side_r, du, p_v)
             if not math.isfinite(f_lo):
                 return _failure(INVALID_STATE, iterations)
             if f_lo >= 0.0:
-                return _vacuum_result(side_l, u_l, side_r, u_r, True, True, iterations)
+                return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations)
             lo_known = True
             f_at_lo = f_lo
         if not (lo < P_new < hi):
@@ -290,7 +295,7 @@ def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess
     if not converged:
         return _failure(NOT_CONVERGED, iterations)
     if not evaluated:
-        F, dF, fl, fr, dfl, dfr = _residual(side_l, side_r, du, P)
+        F, dF, fl, fr, dfl, dfr = _residual_call(side_l, side_r, du, P)
     u_star = 0.5 * ((u_l - fl) + (u_r + fr))
     v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, P)
     v_right, c_right, kind_right, w_right, b, c, d = side_waves(side_r, P)

@@ -10,13 +10,15 @@ The steps (i)-(vi) of the paper's summary:
 3. the GRP time derivatives (4.4)-(4.7) (order 2 only), in the same loop over nodes;
 4. the time step (5.10)-(5.12), see :mod:`emuscl.scheme.timestep` (its last check leaves
    the time-averaged node values (5.1d,e) of the step);
-5. the conservative update (5.1) with the time-averaged node values (5.1d,e), the cell
-   pressures (5.4)-(5.6), the node positions (5.7), Tuler-Butcher damage (5.3b);
-6. the new slopes (5.2c) from the time-averaged node values, limited by van Leer's
-   monotonicity algorithm (5.8) and the density lower bound (5.9).
+5. Tuler-Butcher damage (5.3b), the conservative update (5.1) with the time-averaged
+   node values (5.1d,e) and the cell pressures (5.4)-(5.6);
+6. in one pass: the node positions (5.7), the new slopes (5.2c) from the time-averaged
+   node values, limited by van Leer's monotonicity algorithm (5.8) and the density
+   lower bound (5.9), and the face states (5.2a,b) of the next step.
 
 ``order = 1`` keeps every slope and time derivative zero: the first-order Godunov
-scheme of the paper's Fig. 5.
+scheme of the paper's Fig. 5. Five loops over the grid per step, each parallel above
+the thread threshold (:func:`advance`).
 """
 
 from __future__ import annotations
