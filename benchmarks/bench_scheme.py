@@ -146,18 +146,25 @@ def solver_floor(n, repeat):
 
 def parallel(n, repeat, steps):
     """One thread against two on Sod: interleaved runs (1, 2, 1, 2, ...) after a warm-up
-    of each, so that a change in the machine's load does not favour either; best of
-    ``repeat`` each."""
-    best, cells = {}, {}
+    of each, so that a change in the machine's load does not favour either.
+
+    The speed-up is the best run of each over ``repeat`` short runs: on a shared virtual
+    machine the second core is now and then taken away for a while, which the median
+    (also reported) shows and the best run filters out."""
+    walls, cells = {1: [], 2: []}, {}
     for threads in (1, 2):
         timed_run(sod(n), 1, max_steps=2, threads=threads)  # compile or load each path
     for _ in range(repeat):
         for threads in (1, 2):
             sim, wall = timed_run(sod(n), 1, max_steps=steps, threads=threads)
-            best[threads] = min(best.get(threads, wall), wall)
+            walls[threads].append(wall)
             cells[threads] = sim.grid.cell_f.copy()
     same = np.array_equal(cells[1], cells[2])
-    return dict(one=best[1], two=best[2], speedup=best[1] / best[2], bitwise=same)
+    one, two = min(walls[1]), min(walls[2])
+    median_one, median_two = float(np.median(walls[1])), float(np.median(walls[2]))
+    return dict(one=one, two=two, speedup=one / two, median_one=median_one,
+                median_two=median_two, median_speedup=median_one / median_two,
+                repeat=repeat, steps=steps, bitwise=same)
 
 
 def flagship(repeat):
@@ -224,9 +231,14 @@ def markdown(rows, floor, par, flag, grow, peers_md):
               f"{floor['mean_iterations']:.2f} Newton iterations per solve with the warm start",
               f"- whole scheme: {floor['scheme_updates_per_s'] / 1e6:.2f} M cell-updates/s "
               f"({floor['scheme_updates_per_s'] / floor['solves_per_s']:.2f} of the floor; target >= 0.5)",
-              "", "## Two cores (Sod, 10^5 cells, 300 steps, interleaved runs)", "",
-              f"- one thread {par['one']:.2f} s, two threads {par['two']:.2f} s: "
+              "", f"## Two cores (Sod, 10^5 cells, {par['steps']} steps from t = 0, "
+              f"{par['repeat']} interleaved runs each)", "",
+              f"- best runs: one thread {par['one']:.3f} s, two threads {par['two']:.3f} s: "
               f"speed-up {par['speedup']:.2f} (target >= 1.7); results bitwise equal: {par['bitwise']}",
+              f"- median runs: one thread {par['median_one']:.3f} s, two threads "
+              f"{par['median_two']:.3f} s: speed-up {par['median_speedup']:.2f} (the spread is "
+              "the machine: on this shared virtual machine the second core is now and then "
+              "taken away for a while)",
               "", "## The flagship example (explosion-steel-water-gas to 2 ms)", "",
               f"- warm: {flag['warm']:.2f} s ({flag['steps']} steps; target < 2 s)",
               f"- cold, fresh process and empty Numba cache (JIT included): {flag['cold']:.1f} s (target < 20 s)",
@@ -257,7 +269,7 @@ def main(argv=None):
         return 0
     rows = throughput_table([1_000, 10_000, 100_000], args.repeat, 300)
     floor = solver_floor(10_000, args.repeat)
-    par = parallel(100_000, max(args.repeat, 3), 300)
+    par = parallel(100_000, max(args.repeat, 11), 100)
     flag = flagship(args.repeat)
     grow = growth([1_000, 2_000, 4_000, 8_000, 16_000], 1)
     peers = ROOT / "benchmarks" / "results" / "peers.md"

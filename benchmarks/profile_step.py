@@ -34,8 +34,9 @@ import peers  # noqa: E402  (the Sod deck)
 KERNELS = ("nodes", "ends", "time step", "damage", "update", "slopes+faces", "diagnostics")
 
 
-def profile(n: int, steps: int, threads: int) -> dict:
-    """Mean ns per cell-update of each kernel over ``steps`` steps of Sod at ``n`` cells."""
+def profile(n: int, steps: int, threads: int, prerun: int | None = None) -> dict:
+    """Mean ns per cell-update of each kernel over ``steps`` steps of Sod at ``n`` cells,
+    after ``prerun`` steps (default: towards t = 0.1, at most 6,000 steps)."""
     os.environ["EMUSCL_THREADS"] = str(threads)
     import numba
 
@@ -47,7 +48,9 @@ def profile(n: int, steps: int, threads: int) -> dict:
 
     problem = peers.sod_problem(n)
     sim = Simulation(problem)
-    sim.run(None, progress=False, max_steps=max(1, min(int(0.585 * n), 6000)))  # t <= 0.1
+    if prerun is None:
+        prerun = max(1, min(int(0.585 * n), 6000))  # t <= 0.1
+    sim.run(None, progress=False, max_steps=max(1, prerun))
     t_start = sim.t
     numba.set_num_threads(threads)
     par = threads > 1
@@ -110,10 +113,12 @@ def main(argv=None) -> int:
     parser.add_argument("-n", type=int, default=16_000, help="cells (even; default 16,000)")
     parser.add_argument("--steps", type=int, default=300, help="timed steps (default 300)")
     parser.add_argument("--threads", type=int, default=1, help="threads (default 1)")
+    parser.add_argument("--prerun", type=int, default=None,
+                        help="steps before the timed ones (default: towards t = 0.1, at most 6,000)")
     parser.add_argument("--quick", action="store_true", help="400 cells, 20 steps")
     args = parser.parse_args(argv)
     n, steps = (400, 20) if args.quick else (args.n, args.steps)
-    result = profile(n, steps, args.threads)
+    result = profile(n, steps, args.threads, args.prerun)
     print(f"Sod, {result['n']} cells, {result['steps']} steps from t = {result['t_start']:.4f} "
           f"to {result['t']:.4f}, {result['threads']} thread(s); "
           f"{result['iterations']:.3f} wave-curve evaluations per node solve")
