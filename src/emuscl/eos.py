@@ -26,7 +26,8 @@ from __future__ import annotations
 import math
 import types
 
-from numba import njit
+from numba import njit, types as numba_types
+from numba.extending import overload
 
 from .materials import (
     BETA,
@@ -80,6 +81,22 @@ def loop_kernels(function, allocating=False):
     twin.__doc__ = function.__doc__
     twin.__module__ = function.__module__
     return njit(**(JIT_ALLOCATING if allocating else JIT))(function), njit(**PJIT)(twin)
+
+
+def pick_loop(threads, serial, parallel):
+    """``serial`` for ``threads`` None, else ``parallel`` (see :func:`loop_kernels`).
+
+    In compiled code the choice is made from the argument's type, so that only the chosen
+    kernel is compiled: an ``if threads is None`` branch is not pruned for an integer
+    ``threads``, and both kernels would be compiled."""
+    return serial if threads is None else parallel
+
+
+@overload(pick_loop)
+def _pick_loop(threads, serial, parallel):
+    if isinstance(threads, (numba_types.NoneType, numba_types.Omitted)):
+        return lambda threads, serial, parallel: serial
+    return lambda threads, serial, parallel: parallel
 
 
 @njit(**JIT)

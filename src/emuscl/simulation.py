@@ -33,6 +33,7 @@ from .scheme.grid import (
     N_USM, N_USP, N_XM, N_XP, NI_CRACKED, NI_VAC, STEP_DT_COLLAPSED, STEP_NONFINITE,
     STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid,
 )
+from .scheme import warmup
 from .scheme.run import E_CAUSE, E_KIND, E_NODE, E_T, advance_many
 from .scheme.step import D_INDEX, D_WHAT, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR
 
@@ -388,6 +389,7 @@ class Simulation:
         n_probe = len(problem.probes)
         buffer = np.zeros((STEP_BUFFER, 2 + N_DIAG + 3 * n_probe))
         frames = self._frame_times()
+        threads = use_threads(n)
         resumed = getattr(self, "_resume_frame", None)
         if resumed is None:
             cells, nodes = self.frame_arrays()
@@ -397,11 +399,15 @@ class Simulation:
         else:
             next_frame = resumed
         bar = _progress_bar(problem.t_end, progress)
-        threads = use_threads(n)
         wall = time.perf_counter()
         self._last_checkpoint_wall = wall
         seconds_per_step = 1e-4
         t = self.t
+        helper = warmup.start((
+            g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, g.bc_kind, g.bc_left, g.bc_right,
+            faces, self.t, float(frames[-1]), problem.cfl, problem.order,
+            problem.vacuum_epsilon, events, 0, diag, buffer, self.setup.probe_nodes,
+            self.setup.probe_sides, self.check_geometry, self.monitor, threads))
         try:
             while next_frame < len(frames):
                 target = frames[next_frame]
@@ -454,6 +460,7 @@ class Simulation:
                     break
         finally:
             self.t = t
+            warmup.stop(helper)
             if bar is not None:
                 bar.close()
         self.wall_time = time.perf_counter() - wall

@@ -28,7 +28,7 @@ import math
 from numba import njit, prange
 
 from ..eos import INLINE, JIT, cell_pressure, loop_kernels, curve_constants, curve_delta, minimum_pressure, water_volume
-from ..eos import clipped_tau, yield_deltas
+from ..eos import clipped_tau, pick_loop, yield_deltas
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
 from ..riemann.exact import (
     OK,
@@ -523,12 +523,10 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
     """One step from t. Returns (status, dt, number of events).
 
     ``threads`` None steps on one thread; an int (the count set by
-    ``numba.set_num_threads``) uses the parallel loops. Numba prunes the other branch by
-    the argument's type, so the parallel kernels are compiled only when used."""
-    if threads is None:
-        reconstruct_faces(params, cell_f, cell_i, faces)
-    else:
-        reconstruct_faces_parallel(params, cell_f, cell_i, faces)
+    ``numba.set_num_threads``) uses the parallel loops. The kernels are chosen by the
+    argument's type (:func:`emuscl.eos.pick_loop`), so only those used are compiled."""
+    pick_loop(threads, reconstruct_faces, reconstruct_faces_parallel)(
+        params, cell_f, cell_i, faces)
     return advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
                               bc_right, faces, t, dt_max, cfl, order, eps, events, diag,
                               threads)
@@ -540,12 +538,9 @@ def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
     """:func:`advance` with the face states of the step's start already in ``faces``; a
     step that succeeds leaves the next step's there (the last pass builds them), so a
     run of steps reconstructs only once (:func:`emuscl.scheme.run.advance_many`)."""
-    if threads is None:
-        status, n_events, dt_nodes = solve_interior_nodes(
-            params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl, dt_max, events, diag)
-    else:
-        status, n_events, dt_nodes = solve_interior_nodes_parallel(
-            params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl, dt_max, events, diag)
+    solve_nodes = pick_loop(threads, solve_interior_nodes, solve_interior_nodes_parallel)
+    status, n_events, dt_nodes = solve_nodes(
+        params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl, dt_max, events, diag)
     if status != STEP_OK:
         return status, 0.0, n_events
     status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[0],
@@ -563,19 +558,13 @@ def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
     dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_nodes, eps, threads)
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
-    if threads is None:
-        accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt)
-    else:
-        accumulate_damage_parallel(params, cell_f, cell_i, node_f, node_i, dt)
+    pick_loop(threads, accumulate_damage, accumulate_damage_parallel)(
+        params, cell_f, cell_i, node_f, node_i, dt)
     # the faces are rebuilt below: meanwhile their first row serves as the per-cell flags
-    if threads is None:
-        status = update_cells(params, cell_f, cell_i, node_f, dt, diag, faces[0])
-    else:
-        status = update_cells_parallel(params, cell_f, cell_i, node_f, dt, diag, faces[0])
+    status = pick_loop(threads, update_cells, update_cells_parallel)(
+        params, cell_f, cell_i, node_f, dt, diag, faces[0])
     if status != STEP_OK:
         return status, dt, n_events
-    if threads is None:
-        new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces)
-    else:
-        new_slopes_parallel(params, cell_f, cell_i, node_i, node_f, dt, order, faces)
+    pick_loop(threads, new_slopes, new_slopes_parallel)(
+        params, cell_f, cell_i, node_i, node_f, dt, order, faces)
     return STEP_OK, dt, n_events

@@ -21,7 +21,7 @@ import math
 
 from numba import njit, prange
 
-from ..eos import INLINE, JIT, loop_kernels
+from ..eos import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, PHASE
 from .grid import (
     C_DM, C_E, C_U, C_V, CI_ROW, N_AP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP,
@@ -118,10 +118,8 @@ def choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_nodes, eps,
     dt = cfl_bound(dt_nodes, cfl, cell_f[C_DM, 0], node_f[N_WP, 0])
     dt = cfl_bound(dt, cfl, cell_f[C_DM, n - 1], node_f[N_WM, n])
     for _ in range(MAX_REDUCTIONS):
-        if threads is None:
-            verdict = violation(params, cell_f, cell_i, node_f, node_i, dt, eps)
-        else:
-            verdict = violation_parallel(params, cell_f, cell_i, node_f, node_i, dt, eps)
+        verdict = pick_loop(threads, violation, violation_parallel)(
+            params, cell_f, cell_i, node_f, node_i, dt, eps)
         if verdict == 0.0:
             return dt
         if verdict < 0.0:
