@@ -170,13 +170,17 @@ def parallel(n, repeat, steps):
 def flagship(repeat):
     deck = ROOT / "examples" / "explosion_steel_water_gas.toml"
     sim, warm = timed_run(load_deck(deck), repeat)
-    with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache, EMUSCL_THREADS="1")
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "emuscl", "run", str(deck), "-o",
-                        str(Path(cache) / "cold.nc"), "--quiet"], check=True, env=env, cwd=ROOT)
-        cold = time.perf_counter() - start
-    return dict(warm=warm, cold=cold, steps=sim.steps)
+    cold = {}
+    for helper in ("1", "0"):  # compiling on two cores (the default), then on one
+        with tempfile.TemporaryDirectory() as cache:
+            env = dict(os.environ, NUMBA_CACHE_DIR=cache, EMUSCL_THREADS="1",
+                       EMUSCL_PARALLEL_COMPILE=helper)
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "emuscl", "run", str(deck), "-o",
+                            str(Path(cache) / "cold.nc"), "--quiet"], check=True, env=env,
+                           cwd=ROOT)
+            cold[helper] = time.perf_counter() - start
+    return dict(warm=warm, cold=cold["1"], cold_one_core=cold["0"], steps=sim.steps)
 
 
 def growth(sizes, repeat):
@@ -241,7 +245,10 @@ def markdown(rows, floor, par, flag, grow, peers_md):
               "taken away for a while)",
               "", "## The flagship example (explosion-steel-water-gas to 2 ms)", "",
               f"- warm: {flag['warm']:.2f} s ({flag['steps']} steps; target < 2 s)",
-              f"- cold, fresh process and empty Numba cache (JIT included): {flag['cold']:.1f} s (target < 20 s)",
+              f"- cold, fresh process and empty Numba cache (JIT included): {flag['cold']:.1f} s "
+              "(target < 20 s); the kernels compile on two cores (a helper process compiles "
+              "the passes other than the node solver, `emuscl.scheme.warmup`); with the helper "
+              f"off (`EMUSCL_PARALLEL_COMPILE=0`, one core compiling): {flag['cold_one_core']:.1f} s",
               "", "## Growth (Sod to t = 0.05)", "",
               "| cells | wall (s) | peak traced memory (MB) |", "|---:|---:|---:|"]
     for n, t, m in zip(grow["sizes"], grow["times"], grow["memory"]):
