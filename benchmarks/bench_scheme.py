@@ -29,7 +29,6 @@ import platform
 import subprocess
 import sys
 import tempfile
-import textwrap
 import time
 import tracemalloc
 from pathlib import Path
