@@ -183,10 +183,12 @@ def flagship(repeat):
 
 
 def growth(sizes, repeat):
+    """Wall time and peak traced memory of Sod to t = 0.05 on one thread, for each N of
+    ``sizes``: best of ``repeat`` runs up to 16,000 cells, one run above (minutes)."""
     times, memory = [], []
     for n in sizes:
         timed_run(sod(min(n, 1000)), 1, max_steps=5)
-        sim, wall = timed_run(sod(n, t_end=0.05), repeat)
+        sim, wall = timed_run(sod(n, t_end=0.05), repeat if n <= 16_000 else 1)
         times.append(wall)
         tracemalloc.start()
         Simulation(sod(n, t_end=0.05)).run(None, progress=False, max_steps=3)
@@ -248,7 +250,7 @@ def markdown(rows, floor, par, flag, grow, peers_md):
               "(target < 20 s); the kernels compile on two cores (a helper process compiles "
               "the passes other than the node solver, `emuscl.scheme.warmup`); with the helper "
               f"off (`EMUSCL_PARALLEL_COMPILE=0`, one core compiling): {flag['cold_one_core']:.1f} s",
-              "", "## Growth (Sod to t = 0.05)", "",
+              "", "## Growth (Sod to t = 0.05, one thread; best of 3 up to 16,000 cells, one run above)", "",
               "| cells | wall (s) | peak traced memory (MB) |", "|---:|---:|---:|"]
     for n, t, m in zip(grow["sizes"], grow["times"], grow["memory"]):
         lines.append(f"| {n} | {t:.3f} | {m / 1e6:.2f} |")
@@ -277,7 +279,7 @@ def main(argv=None):
     floor = solver_floor(10_000, args.repeat)
     par = parallel(100_000, max(args.repeat, 11), 100)
     flag = flagship(args.repeat)
-    grow = growth([1_000, 2_000, 4_000, 8_000, 16_000], 1)
+    grow = growth([1_000, 2_000, 4_000, 8_000, 16_000, 32_000, 64_000, 100_000], 3)
     peers = ROOT / "benchmarks" / "results" / "peers.md"
     text = markdown(rows, floor, par, flag, grow, peers.read_text() if peers.exists() else "")
     (ROOT / "docs" / "performance.md").write_text(text)

@@ -26,12 +26,11 @@ from . import materials as mats
 from . import profiles
 from .deck import Problem, load_deck
 from .errors import InputError, NumericalFailure
-from .eos import water_volume
 from .scheme.diagnostics import N_DIAG, cell_output
 from .scheme.grid import (
-    BC_NAMES, C_DM, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW, N_DAMAGE, N_PS, N_PV,
-    N_USM, N_USP, N_XM, N_XP, NI_CRACKED, NI_VAC, STEP_DT_COLLAPSED, STEP_NONFINITE,
-    STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid,
+    BC_NAMES, C_DM, C_P, C_U, C_V, CI_ROW, N_DAMAGE, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
+    STEP_DT_COLLAPSED, STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid,
+    build_grid,
 )
 from .scheme import warmup
 from .scheme.run import E_CAUSE, E_KIND, E_NODE, E_T, advance_many
@@ -277,7 +276,7 @@ class Simulation:
         ``handle_signals`` SIGINT and SIGTERM stop the run after the current step, write
         a frame and a checkpoint, and raise :class:`Interrupted`.
         """
-        from .output import RunWriter, open_run
+        from .output import open_run
 
         temp_dir = None
         if output is None:

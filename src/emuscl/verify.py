@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from . import materials as mats
-from .eos import JIT, JIT_ALLOCATING, curve_lagrangian_c2, tangent_modulus
+from .eos import JIT_ALLOCATING, curve_lagrangian_c2, tangent_modulus
 from .errors import InputError
 from .scheme.grid import BC_TRANSMISSIVE, C_DM, C_E, C_P, C_U, C_V, N_XM, N_XP, build_grid
 
