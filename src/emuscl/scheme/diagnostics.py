@@ -35,6 +35,8 @@ def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest):
     n_blocks = n // DIAG_BLOCK + 1  # nodes 0..n
     partial = np.empty((n_blocks, N_DIAG))
     for block in prange(n_blocks):
+        if block < 0:  # never (see emuscl.eos.loop_kernels)
+            continue
         start = block * DIAG_BLOCK
         scs = scs_solid = scs_water = scs_interface = mass = momentum = 0.0
         for i in range(start, min(start + DIAG_BLOCK, n + 1)):

@@ -136,6 +136,8 @@ def cell_faces(params, cell_f, cell_i, faces, j):
 def _reconstruct_faces(params, cell_f, cell_i, faces):
     """Face states (5.2a,b) of every cell (:func:`cell_faces`)."""
     for j in prange(cell_f.shape[1]):
+        if j < 0:  # never (see emuscl.eos.loop_kernels)
+            continue
         cell_faces(params, cell_f, cell_i, faces, j)
 
 
@@ -171,6 +173,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
     dt_cfl = dt_max
     for i in prange(1, node_f.shape[1] - 1):
+        if i < 1:  # never (see emuscl.eos.loop_kernels)
+            continue
         row_l = cell_i[CI_ROW, i - 1]
         row_r = cell_i[CI_ROW, i]
         vl = faces[F_VR, i - 1]
@@ -384,6 +388,8 @@ def _accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
     if not fatigue:
         return
     for i in prange(1, node_f.shape[1] - 1):
+        if i < 1:  # never (see emuscl.eos.loop_kernels)
+            continue
         row_l = cell_i[CI_ROW, i - 1]
         row_r = cell_i[CI_ROW, i]
         if node_i[NI_CRACKED, i] != 0 or not has_fatigue(params, row_l, row_r):
@@ -407,6 +413,8 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
     the first such cell is reported."""
     failed = 0
     for j in prange(cell_f.shape[1]):
+        if j < 0:  # never (see emuscl.eos.loop_kernels)
+            continue
         row = cell_i[CI_ROW, j]
         lam = dt / cell_f[C_DM, j]
         u_left = node_f[N_AUP, j]
@@ -469,6 +477,8 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
     other neighbour for both sides (a one-sided limiter), and zero if it has none."""
     n = cell_f.shape[1]
     for j in prange(n):
+        if j < 0:  # never (see emuscl.eos.loop_kernels)
+            continue
         node_f[N_XM, j] += node_f[N_AUM, j] * dt
         node_f[N_XP, j] += node_f[N_AUP, j] * dt
         if j == n - 1:

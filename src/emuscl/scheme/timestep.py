@@ -79,6 +79,8 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
     bad = 0
     n = cell_f.shape[1]
     for j in prange(n):
+        if j < 0:  # never (see emuscl.eos.loop_kernels)
+            continue
         average_node(node_f, node_i, j, dt)
         shorter = min(shorter, closing_time(node_f, node_i, j, dt, eps))
         if j == n - 1:
