@@ -72,10 +72,11 @@ def loop_kernels(function, allocating=False):
     Helpers called per cell or node are ``INLINE`` or ``JIT`` (no reference counting),
     so a call that passes the grid arrays costs no more than its arguments.
 
-    Each loop body starts with an ``if index < first: continue`` that never fires: in the
-    parallel copy Numba's loop bounds come from a run-time schedule, so LLVM cannot see
-    that the index is non-negative and keeps the negative-index wraparound of every array
-    access; the test tells it (5-20 % per pass, nothing in the serial copy).
+    Each loop body starts with an ``if index < first: continue`` (below the loop's first
+    index) that never fires: in the parallel copy Numba's loop bounds come from a
+    run-time schedule, so LLVM cannot see that the index is non-negative and keeps the
+    negative-index wraparound of every array access; the test tells it (about 5 % off a
+    two-thread step of Sod at 10^5 cells).
     """
     name = function.__name__ + "_parallel"
     code = function.__code__.replace(co_name=name,
