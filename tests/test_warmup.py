@@ -25,7 +25,7 @@ _SCRIPT = """
 import json, sys
 from pathlib import Path
 from emuscl.deck import parse_deck
-from emuscl.scheme import warmup, run, step, timestep, diagnostics
+from emuscl.scheme import warmup, run, step
 from emuscl.simulation import Simulation
 
 started = []
@@ -42,12 +42,7 @@ warmup.start = start_and_wait
 sim = Simulation(parse_deck(sys.argv[1], "sod.toml", Path.cwd()))
 sim.run(None, progress=False, max_steps=5)
 Simulation(parse_deck(sys.argv[1], "sod.toml", Path.cwd())).run(None, progress=False, max_steps=5)
-parallel = sys.argv[2] == "parallel"
-suffix = "_parallel" if parallel else ""
-kernels = [step.solve_boundary, timestep.choose_time_step, getattr(step, "accumulate_damage" + suffix),
-           getattr(step, "update_cells" + suffix), getattr(step, "new_slopes" + suffix),
-           getattr(diagnostics, "step_diagnostics" + suffix),
-           diagnostics.first_tangled_node, diagnostics.probe_values]
+kernels = [step.finish_step, run.record_step]
 print(json.dumps({
     "started": started,
     "kernels": {k.py_func.__name__: {"hits": sum(k.stats.cache_hits.values()),
@@ -64,7 +59,7 @@ def test_the_helper_compiles_what_the_run_loads(mode, tmp_path):
     deck = SOD.format(n=10, left="wall", right="transmissive")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
                EMUSCL_THREADS="1" if mode == "serial" else "2", EMUSCL_PARALLEL_COMPILE="1")
-    out = subprocess.run([sys.executable, "-c", _SCRIPT, deck, mode], env=env, cwd=ROOT,
+    out = subprocess.run([sys.executable, "-c", _SCRIPT, deck], env=env, cwd=ROOT,
                          capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stderr[-3000:]
     report = json.loads(out.stdout.strip().splitlines()[-1])

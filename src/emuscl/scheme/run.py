@@ -15,11 +15,9 @@ from .diagnostics import (
 )
 from .grid import STEP_OK, STEP_TANGLED
 from .step import (
-    D_INDEX, D_WHAT, accumulate_damage, accumulate_damage_parallel, advance_from_faces,
-    new_slopes, new_slopes_parallel, reconstruct_faces, reconstruct_faces_parallel,
-    solve_boundary, update_cells, update_cells_parallel,
+    D_INDEX, D_WHAT, advance_from_faces, finish_step, reconstruct_faces,
+    reconstruct_faces_parallel,
 )
-from .timestep import choose_time_step
 
 # Columns of a step row: t after the step, dt, the diagnostics, then 3 per probe.
 S_T, S_DT = 0, 1
@@ -28,6 +26,17 @@ S_DIAG = 2
 E_NODE, E_KIND, E_CAUSE, E_T = range(4)
 # Monitor slots: the lowest pressure ever carried by a closed cracked node.
 M_CRACKED_MIN_P = 0
+
+
+@njit(**JIT)
+def record_step(params, cell_f, cell_i, node_f, node_i, row, monitor, probe_nodes,
+                probe_sides, threads):
+    """A step's row of ``steps_out`` after t and dt: the diagnostics and probe values,
+    and the cracked-node monitor."""
+    diagnostics = pick_loop(threads, step_diagnostics, step_diagnostics_parallel)
+    monitor[M_CRACKED_MIN_P] = diagnostics(params, cell_f, cell_i, node_f, node_i, row[S_DIAG:],
+                                           monitor[M_CRACKED_MIN_P])
+    probe_values(node_f, probe_nodes, probe_sides, row, S_DIAG + N_DIAG)
 
 
 @njit(**JIT)
@@ -70,10 +79,8 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
         row = steps_out[taken]
         row[S_T] = t_new
         row[S_DT] = dt
-        diagnostics = pick_loop(threads, step_diagnostics, step_diagnostics_parallel)
-        monitor[M_CRACKED_MIN_P] = diagnostics(params, cell_f, cell_i, node_f, node_i,
-                                               row[S_DIAG:], monitor[M_CRACKED_MIN_P])
-        probe_values(node_f, probe_nodes, probe_sides, row, S_DIAG + N_DIAG)
+        record_step(params, cell_f, cell_i, node_f, node_i, row, monitor, probe_nodes,
+                    probe_sides, threads)
         t = t_new
         taken += 1
     return status, t, taken, n_events
@@ -83,31 +90,17 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
 def compile_other_passes(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right,
                          faces, t, t_target, cfl, order, eps, events, n_events, diag,
                          steps_out, probe_nodes, probe_sides, check_geometry, monitor, threads):
-    """Never run. Compiled for :func:`advance_many`'s argument types, it compiles every
-    kernel that :func:`advance_many` and :func:`advance_from_faces` call, except the face
-    reconstruction and the node solves, for the argument types those two pass (the same
-    expressions, in the same order): a helper process compiles these into the cache while
-    the run compiles the node solver (:mod:`emuscl.scheme.warmup`).
-    ``tests/test_warmup.py`` checks that :func:`advance_many` then compiles none of them
-    again."""
-    step_events = events[n_events:]
+    """Never run. Compiled for :func:`advance_many`'s argument types, it compiles the
+    two kernels of a step that do not depend on the node solver,
+    :func:`emuscl.scheme.step.finish_step` and :func:`record_step`, with the argument types
+    :func:`advance_from_faces` and :func:`advance_many` pass them: a helper process
+    compiles them into the cache while the run compiles the node solver
+    (:mod:`emuscl.scheme.warmup`; ``tests/test_warmup.py`` checks that the run then loads
+    both and compiles neither)."""
     found = diag[D_INDEX]  # an int64, like the event count the node solves return
-    dt_nodes = t_target - t
-    status, found = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[0],
-                                   bc_left, t, eps, 1.0, order, step_events, found)
-    status, found = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[1],
-                                   bc_right, t, eps, -1.0, order, step_events, found)
-    dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_nodes, eps, threads)
-    pick_loop(threads, accumulate_damage, accumulate_damage_parallel)(
-        params, cell_f, cell_i, node_f, node_i, dt)
-    status = pick_loop(threads, update_cells, update_cells_parallel)(
-        params, cell_f, cell_i, node_f, dt, diag, faces[0])
-    pick_loop(threads, new_slopes, new_slopes_parallel)(
-        params, cell_f, cell_i, node_i, node_f, dt, order, faces)
-    bad = first_tangled_node(node_f, 0.5 * eps)
-    row = steps_out[status + bad]
-    diagnostics = pick_loop(threads, step_diagnostics, step_diagnostics_parallel)
-    monitor[M_CRACKED_MIN_P] = diagnostics(params, cell_f, cell_i, node_f, node_i, row[S_DIAG:],
-                                           monitor[M_CRACKED_MIN_P])
-    probe_values(node_f, probe_nodes, probe_sides, row, S_DIAG + N_DIAG)
-    return found
+    status, dt, found = finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
+                                    bc_right, faces, t, cfl, order, eps, events[n_events:],
+                                    diag, threads, found, t_target - t)
+    record_step(params, cell_f, cell_i, node_f, node_i, steps_out[found], monitor, probe_nodes,
+                probe_sides, threads)
+    return status

@@ -553,6 +553,19 @@ def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
         params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl, dt_max, events, diag)
     if status != STEP_OK:
         return status, 0.0, n_events
+    return finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right,
+                       faces, t, cfl, order, eps, events, diag, threads, n_events, dt_nodes)
+
+
+@njit(**JIT)
+def finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, faces,
+                t, cfl, order, eps, events, diag, threads, n_events, dt_nodes):
+    """The rest of a step after the interior node solves (``n_events`` vacuum events so
+    far, ``dt_nodes`` their bound (5.10)): the two end nodes, the time step, damage, the
+    update, the slopes and next faces. Returns (status, dt, number of events).
+
+    A kernel of its own, so that a cold run can compile it on a second core while it
+    compiles the node solver (:mod:`emuscl.scheme.warmup`)."""
     status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[0],
                                       bc_left, t, eps, 1.0, order, events, n_events)
     if status != STEP_OK:
