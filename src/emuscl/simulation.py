@@ -402,11 +402,15 @@ class Simulation:
         self._last_checkpoint_wall = wall
         seconds_per_step = 1e-4
         t = self.t
-        helper = warmup.start((
-            g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, g.bc_kind, g.bc_left, g.bc_right,
-            faces, self.t, float(frames[-1]), problem.cfl, problem.order,
-            problem.vacuum_epsilon, events, 0, diag, buffer, self.setup.probe_nodes,
-            self.setup.probe_sides, self.check_geometry, self.monitor, threads))
+
+        def advance_arguments(t_from, t_target, steps_out):
+            return (g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, g.bc_kind, g.bc_left,
+                    g.bc_right, faces, t_from, t_target, problem.cfl, problem.order,
+                    problem.vacuum_epsilon, events, 0, diag, steps_out,
+                    self.setup.probe_nodes, self.setup.probe_sides, self.check_geometry,
+                    self.monitor, threads)
+
+        helper = warmup.start(advance_arguments(t, frames[-1], buffer))
         try:
             while next_frame < len(frames):
                 target = frames[next_frame]
@@ -417,11 +421,7 @@ class Simulation:
                     limit = min(limit, checkpoint_every.steps - self.steps % checkpoint_every.steps)
                 chunk_start = time.perf_counter()
                 status, t_new, taken, n_events = advance_many(
-                    g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, g.bc_kind, g.bc_left,
-                    g.bc_right, faces, t, target, problem.cfl, problem.order,
-                    problem.vacuum_epsilon, events, 0, diag, buffer[:limit],
-                    self.setup.probe_nodes, self.setup.probe_sides, self.check_geometry,
-                    self.monitor, threads)
+                    *advance_arguments(t, target, buffer[:limit]))
                 if taken:
                     seconds_per_step = max((time.perf_counter() - chunk_start) / taken, 1e-7)
                 self.steps += taken
