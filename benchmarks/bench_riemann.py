@@ -28,7 +28,8 @@ import time
 import numpy as np
 from numba import njit
 
-from emuscl.eos import JIT, JIT_ALLOCATING, murnaghan_w, water_volume
+from emuscl.eos import murnaghan_w, water_volume
+from emuscl.jit import JIT, JIT_ALLOCATING
 from emuscl.materials import LIBRARY, pack
 from emuscl.riemann.exact import R_ITERATIONS, R_KIND_LEFT, R_KIND_RIGHT, R_P, R_STATUS, \
     R_VACUUM, solve_node

@@ -105,7 +105,7 @@ def solver_floor(n, repeat):
     """Bare node solves of the states of a problem (I) run against the scheme's rate."""
     from numba import njit
 
-    from emuscl.eos import JIT
+    from emuscl.jit import JIT
     from emuscl.riemann.exact import solve_node
     from emuscl.scheme.grid import CI_ROW, N_PGUESS, N_PV
     from emuscl.scheme.step import reconstruct_faces

@@ -34,7 +34,7 @@ reaches the tolerance is then timed like the table's, but its repeats stop once 
 up to ``--budget`` seconds (default 60: a PyClaw HLLE run at 64,000 cells takes minutes).
 
 emuscl runs on one thread (``EMUSCL_THREADS=1``, read by
-:func:`emuscl.simulation.threads_for`; ``--threads`` changes it); PyClaw is serial. The
+:func:`emuscl.scheme.driver.threads_for`; ``--threads`` changes it); PyClaw is serial. The
 two CFL numbers are not the same bound: emuscl's is (5.10) of the paper,
 ``dt <= CFL dm / (2 W)`` with W = rho c (half the Lagrangian acoustic bound), PyClaw's is
 the Courant number max(|u| + c) dt / dx; at CFL 0.9 emuscl takes about 2.5 times as many

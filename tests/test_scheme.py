@@ -18,44 +18,6 @@ from emuscl.verify import observed_orders, riemann_errors, smooth_errors
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
-SOD = """
-title = "Sod"
-[run]
-t_end = 0.2
-cfl = 0.9
-[boundary]
-left = {{ type = "{left}" }}
-right = {{ type = "{right}" }}
-[[layers]]
-material = "air"
-x = [0.0, 0.5]
-cells = {n}
-state = {{ rho = 1.0, u = 0.0, p = 1.0 }}
-[[layers]]
-material = "air"
-x = [0.5, 1.0]
-cells = {n}
-state = {{ rho = 0.125, u = 0.0, p = 0.1 }}
-"""
-
-TORO_123 = """
-title = "Toro test 2 (123 problem): two strong rarefactions, near-vacuum centre"
-[run]
-t_end = 0.15
-cfl = 0.9
-[[layers]]
-material = "air"
-x = [0.0, 0.5]
-cells = {n}
-state = {{ rho = 1.0, u = -2.0, p = 0.4 }}
-[[layers]]
-material = "air"
-x = [0.5, 1.0]
-cells = {n}
-state = {{ rho = 1.0, u = 2.0, p = 0.4 }}
-"""
-
-
 def deck(text: str, **fmt):
     return parse_deck(textwrap.dedent(text.format(**fmt)), "test.toml", ROOT)
 
@@ -75,8 +37,8 @@ def run_checked(problem):
 # ---------------------------------------------------------------- conservation
 
 
-def test_energy_conserved_between_walls_and_mass_exact():
-    sim, ds = run_checked(deck(SOD, left="wall", right="wall", n=100))
+def test_energy_conserved_between_walls_and_mass_exact(decks):
+    sim, ds = run_checked(deck(decks["sod"], left="wall", right="wall", n=100))
     g = sim.grid
     from emuscl.scheme.grid import C_DM, C_E, C_V, N_XM, N_XP
 
@@ -90,10 +52,10 @@ def test_energy_conserved_between_walls_and_mass_exact():
     assert abs(g.node_f[N_XM, 0]) < 1e-14 and abs(g.node_f[N_XP, -1] - 1.0) < 1e-14
 
 
-def test_momentum_balance_with_transmissive_ends():
+def test_momentum_balance_with_transmissive_ends(decks):
     """No wave reaches the ends: the end pressures stay 1 and 0.1, so the momentum
     grows as (p_l - p_r) t exactly."""
-    sim, ds = run_checked(deck(SOD, left="transmissive", right="transmissive", n=100))
+    sim, ds = run_checked(deck(decks["sod"], left="transmissive", right="transmissive", n=100))
     t = ds.t_step.values
     np.testing.assert_allclose(ds.momentum.values, (1.0 - 0.1) * t, rtol=1e-12, atol=1e-15)
 
@@ -101,11 +63,12 @@ def test_momentum_balance_with_transmissive_ends():
 # ---------------------------------------------------------------- gas Riemann problems
 
 
-@pytest.mark.parametrize("text, ratio", [(SOD, 0.6), (TORO_123, 0.7)], ids=["sod", "toro123"])
-def test_gas_riemann_errors_fall_and_second_order_wins(text, ratio):
+@pytest.mark.parametrize("name, ratio", [("sod", 0.6), ("toro123", 0.7)], ids=["sod", "toro123"])
+def test_gas_riemann_errors_fall_and_second_order_wins(name, ratio, decks):
     """Measured L1(rho) ratios order 2 / order 1: Sod 0.16 (200 cells) and 0.11 (600);
     the 123 problem 0.61 and 0.55: its error sits at the near-vacuum density minimum,
     an extremum where the limiter (5.8) drops to first order."""
+    text = decks[name]
     fmt = dict(left="transmissive", right="transmissive")
     errors = {}
     for order in (1, 2):
@@ -117,10 +80,10 @@ def test_gas_riemann_errors_fall_and_second_order_wins(text, ratio):
         assert errors[2, n] < ratio * errors[1, n]
 
 
-def test_sod_second_order_accuracy_level():
+def test_sod_second_order_accuracy_level(decks):
     """Sod at 2 x 300 cells: L1(rho) below 1e-3 (measured 6.4e-4) and the solution
     between the exact extremes."""
-    r = riemann_errors(deck(SOD, left="transmissive", right="transmissive", n=300), order=2)
+    r = riemann_errors(deck(decks["sod"], left="transmissive", right="transmissive", n=300), order=2)
     assert r["L1_rho"] < 1e-3
     rho = r["ds"].rho[-1].values
     assert rho.max() <= 1.0 * (1 + 1e-3) and rho.min() >= 0.125 * (1 - 1e-3)
@@ -227,8 +190,8 @@ def test_mirror_symmetry_of_problem_I():
     ("cfl = 0.9", "cfl = 1.5"),
     ('left = { type = "wall" }', 'left = { type = "mirror" }'),
 ])
-def test_bad_setups_exit_2_with_one_line(tmp_path, bad):
-    text = textwrap.dedent(SOD.format(left="wall", right="wall", n=10))
+def test_bad_setups_exit_2_with_one_line(tmp_path, bad, decks):
+    text = textwrap.dedent(decks["sod"].format(left="wall", right="wall", n=10))
     old, new = bad
     assert old in text
     path = tmp_path / "bad.toml"

@@ -1,7 +1,7 @@
 """The parallel loops give the serial results bitwise; NUMBA_DISABLE_JIT runs the same code.
 
 ``advance(..., threads)`` takes the serial loops for ``threads=None`` and the ``prange``
-loops otherwise (:func:`emuscl.simulation.use_threads`); the nodes and cells are
+loops otherwise (:func:`emuscl.scheme.driver.use_threads`); the nodes and cells are
 independent and every reduction is serial in a fixed order, so any thread count must give
 the same bits. Pure-Python mode (``NUMBA_DISABLE_JIT=1``) is the debugging path.
 """
@@ -18,14 +18,13 @@ import pytest
 
 from emuscl.deck import load_deck, parse_deck
 from emuscl.simulation import Simulation
-from test_scheme import SOD
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def sod(n, t_end=0.2):
-    """Sod's tube from tests/test_scheme.py: n cells per half, transmissive ends."""
-    text = SOD.format(n=n, left="transmissive", right="transmissive")
+def sod(decks, n, t_end=0.2):
+    """Sod's tube of the shared decks: n cells per half, transmissive ends."""
+    text = decks["sod"].format(n=n, left="transmissive", right="transmissive")
     return text.replace("t_end = 0.2", f"t_end = {t_end!r}")
 
 
@@ -37,11 +36,11 @@ def _run(problem, threads, monkeypatch, max_steps=None):
 
 
 @pytest.mark.parametrize("problem", ["sod", "explosion"])
-def test_two_threads_give_the_serial_bits(problem, monkeypatch):
+def test_two_threads_give_the_serial_bits(problem, monkeypatch, decks):
     if problem == "sod":
-        deck = parse_deck(sod(300), "sod.toml", ROOT)
+        deck = parse_deck(sod(decks, 300), "sod.toml", ROOT)
         steps = None
-    else:  # fracture, cavitation, vacuum opening and closing, all boundary kinds used
+    else:  # fracture, cavitation, vacuum opening and closing
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             deck = load_deck(ROOT / "examples" / "explosion_steel_water_gas.toml")
@@ -68,8 +67,8 @@ print(json.dumps({"steps": sim.steps, "cells": sim.grid.cell_f[:4].tolist()}))
 """
 
 
-def test_pure_python_mode_runs_the_same_scheme(monkeypatch):
-    text = sod(20, t_end=0.05)
+def test_pure_python_mode_runs_the_same_scheme(monkeypatch, decks):
+    text = sod(decks, 20, t_end=0.05)
     env = dict(os.environ, NUMBA_DISABLE_JIT="1", EMUSCL_THREADS="1")
     out = subprocess.run([sys.executable, "-c", _NO_JIT_SCRIPT, text], env=env, cwd=ROOT,
                          capture_output=True, text=True, timeout=600, check=True)

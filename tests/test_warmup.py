@@ -17,8 +17,6 @@ from pathlib import Path
 
 import pytest
 
-from test_scheme import SOD
-
 ROOT = Path(__file__).resolve().parents[1]
 
 _SCRIPT = """
@@ -55,8 +53,8 @@ print(json.dumps({
 
 
 @pytest.mark.parametrize("mode", ["serial", "parallel"])
-def test_the_helper_compiles_what_the_run_loads(mode, tmp_path):
-    deck = SOD.format(n=10, left="wall", right="transmissive")
+def test_the_helper_compiles_what_the_run_loads(mode, tmp_path, decks):
+    deck = decks["sod"].format(n=10, left="wall", right="transmissive")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
                EMUSCL_THREADS="1" if mode == "serial" else "2", EMUSCL_PARALLEL_COMPILE="1")
     out = subprocess.run([sys.executable, "-c", _SCRIPT, deck], env=env, cwd=ROOT,

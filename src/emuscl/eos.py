@@ -24,10 +24,8 @@ weak waves.
 from __future__ import annotations
 
 import math
-import types
 
-from numba import njit, types as numba_types
-from numba.extending import overload
+from numba import njit
 
 from .materials import (
     BETA,
@@ -45,65 +43,7 @@ from .materials import (
     WATER,
     YIELD_Y,
 )
-
-# Kernels that allocate no arrays run without Numba's reference counting (NRT): with it
-# every call that passes an array costs an atomic incref/decref pair, more than a
-# node's quiet-region solve. The few that return new arrays use JIT_ALLOCATING.
-# ``forceinline`` and ``_nrt`` are set explicitly: Numba hands an unset flag on to the callees
-# it compiles on the way.
-JIT_ALLOCATING = dict(cache=True, nogil=True, error_model="numpy", forceinline=False, _nrt=True)
-JIT = dict(JIT_ALLOCATING, _nrt=False)
-# Small pieces inlined by LLVM into their callers (the gas branches of the wave curves):
-# a call that passes a side's tuple by value costs more than the arithmetic.
-INLINE = dict(JIT, forceinline=True)
-# Loops over all cells or nodes: parallel (prange) where emuscl asks for more than one
-# thread (numba.set_num_threads; see emuscl.simulation.PARALLEL_THRESHOLD).
-PJIT = dict(JIT_ALLOCATING, parallel=True)  # a prange reduction allocates its partial sums
-
-
-def loop_kernels(function, allocating=False):
-    """Compile a ``prange`` loop twice: on one thread (``JIT``, prange runs as range;
-    ``JIT_ALLOCATING`` if the loop allocates a scratch array) and over threads
-    (``PJIT``). Returns (serial, parallel).
-
-    The parallel copy is a new function object named ``<name>_parallel`` with the same
-    code, so that Numba's cache (keyed on the qualified name, not on the ``parallel``
-    option) keeps the two apart; it is compiled only when a parallel run calls it.
-    Helpers called per cell or node are ``INLINE`` or ``JIT`` (no reference counting),
-    so a call that passes the grid arrays costs no more than its arguments.
-
-    Each loop body starts with an ``if index < first: continue`` (below the loop's first
-    index) that never fires: in the parallel copy Numba's loop bounds come from a
-    run-time schedule, so LLVM cannot see that the index is non-negative and keeps the
-    negative-index wraparound of every array access; the test tells it (about 5 % off a
-    two-thread step of Sod at 10^5 cells).
-    """
-    name = function.__name__ + "_parallel"
-    code = function.__code__.replace(co_name=name,
-                                     co_qualname=function.__qualname__ + "_parallel")
-    twin = types.FunctionType(code, function.__globals__, name, function.__defaults__,
-                              function.__closure__)
-    twin.__qualname__ = function.__qualname__ + "_parallel"
-    twin.__doc__ = function.__doc__
-    twin.__module__ = function.__module__
-    return njit(**(JIT_ALLOCATING if allocating else JIT))(function), njit(**PJIT)(twin)
-
-
-def pick_loop(threads, serial, parallel):
-    """``serial`` for ``threads`` None, else ``parallel`` (see :func:`loop_kernels`).
-
-    In compiled code the choice is made from the argument's type, so that only the chosen
-    kernel is compiled: an ``if threads is None`` branch is not pruned for an integer
-    ``threads``, and both kernels would be compiled."""
-    return serial if threads is None else parallel
-
-
-@overload(pick_loop)
-def _pick_loop(threads, serial, parallel):
-    if isinstance(threads, (numba_types.NoneType, numba_types.Omitted)):
-        return lambda threads, serial, parallel: serial
-    return lambda threads, serial, parallel: parallel
-
+from .jit import JIT
 
 @njit(**JIT)
 def phase_of(params, row):

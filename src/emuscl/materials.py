@@ -223,7 +223,14 @@ def phase_code(material: Material | None) -> int:
 
 
 def pack(materials: list[Material]) -> np.ndarray:
-    """The kernel parameter table: one float64 row per material, columns as above."""
+    """The kernel parameter table: one float64 row per material, columns as above.
+
+    Every kernel call takes such a table, so this is where the Numba cache is checked
+    for staleness before a process's first kernel call (:func:`emuscl.jit.ensure_fresh_cache`).
+    """
+    from .jit import ensure_fresh_cache
+
+    ensure_fresh_cache()
     table = np.zeros((max(len(materials), 1), N_PARAMS))
     for row, mat in enumerate(materials):
         table[row, P_V] = mat.p_v

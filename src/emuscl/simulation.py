@@ -26,45 +26,17 @@ from . import materials as mats
 from . import profiles
 from .deck import Problem, load_deck
 from .errors import InputError, NumericalFailure
-from .scheme.diagnostics import N_DIAG, cell_output
+from .scheme.diagnostics import cell_output
 from .scheme.grid import (
     BC_NAMES, C_DM, C_P, C_U, C_V, CI_ROW, N_DAMAGE, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
     STEP_DT_COLLAPSED, STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid,
     build_grid,
 )
 from .scheme import warmup
-from .scheme.run import E_CAUSE, E_KIND, E_NODE, E_T, advance_many
+from .scheme.driver import STEP_BUFFER, StepSettings, Workspace, advance_until
 from .scheme.step import D_INDEX, D_WHAT, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR
 
-STEP_BUFFER = 1024
 CHUNK_SECONDS = 0.1  # the loop returns to Python (frames, signals) about this often
-PARALLEL_THRESHOLD = 20_000  # cells; smaller grids step on one thread (EMUSCL_THREADS overrides)
-
-
-def threads_for(n_cells: int) -> int:
-    """Threads for a grid: all of Numba's above PARALLEL_THRESHOLD cells, else one.
-
-    The parallel loops are over independent nodes and cells, and every reduction is
-    done serially in a fixed order, so results are bitwise the same for any count."""
-    import numba
-
-    wanted = os.environ.get("EMUSCL_THREADS")
-    if wanted:
-        return max(1, min(int(wanted), numba.config.NUMBA_NUM_THREADS))
-    return numba.config.NUMBA_NUM_THREADS if n_cells >= PARALLEL_THRESHOLD else 1
-
-
-def use_threads(n_cells: int):
-    """Set Numba's thread count for a grid (:func:`threads_for`) and return the kernels'
-    ``threads`` argument: None for one thread (the serial loops), else the count."""
-    threads = threads_for(n_cells)
-    try:
-        import numba
-
-        numba.set_num_threads(threads)
-    except Exception:  # pragma: no cover - NUMBA_DISABLE_JIT or no threading layer
-        return None
-    return threads if threads > 1 else None
 
 
 STATUS_TEXT = {
@@ -232,7 +204,11 @@ class Simulation:
         self.t = 0.0
         self.steps = 0
         self.events: list[tuple[float, int, int, int]] = []
-        self.monitor = np.array([np.inf])  # lowest P* ever at a closed cracked node
+        self.workspace = Workspace(self.grid, self.setup.probe_nodes, self.setup.probe_sides)
+        self.monitor = self.workspace.monitor  # lowest P* ever at a closed cracked node
+        self.settings = StepSettings(cfl=problem.cfl, order=problem.order,
+                                     vacuum_epsilon=problem.vacuum_epsilon,
+                                     check_geometry=check_geometry)
 
     @classmethod
     def from_deck(cls, path, overrides: dict | None = None) -> "Simulation":
@@ -381,14 +357,8 @@ class Simulation:
     def _loop(self, writer, progress, max_steps, checkpoint_every, stop):
         problem = self.problem
         g = self.grid
-        n = g.n_cells
-        faces = np.zeros((6, n))
-        events = np.zeros((max(8 * (n + 1), 4096), 4))
-        diag = np.zeros(2, dtype=np.int64)
-        n_probe = len(problem.probes)
-        buffer = np.zeros((STEP_BUFFER, 2 + N_DIAG + 3 * n_probe))
+        work = self.workspace
         frames = self._frame_times()
-        threads = use_threads(n)
         resumed = getattr(self, "_resume_frame", None)
         if resumed is None:
             cells, nodes = self.frame_arrays()
@@ -402,15 +372,7 @@ class Simulation:
         self._last_checkpoint_wall = wall
         seconds_per_step = 1e-4
         t = self.t
-
-        def advance_arguments(t_from, t_target, steps_out):
-            return (g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, g.bc_kind, g.bc_left,
-                    g.bc_right, faces, t_from, t_target, problem.cfl, problem.order,
-                    problem.vacuum_epsilon, events, 0, diag, steps_out,
-                    self.setup.probe_nodes, self.setup.probe_sides, self.check_geometry,
-                    self.monitor, threads)
-
-        helper = warmup.start(advance_arguments(t, frames[-1], buffer))
+        helper = warmup.start(work.kernel_arguments(g, t, frames[-1], self.settings, work.steps))
         try:
             while next_frame < len(frames):
                 target = frames[next_frame]
@@ -420,24 +382,21 @@ class Simulation:
                 if checkpoint_every is not None and checkpoint_every.steps:
                     limit = min(limit, checkpoint_every.steps - self.steps % checkpoint_every.steps)
                 chunk_start = time.perf_counter()
-                status, t_new, taken, n_events = advance_many(
-                    *advance_arguments(t, target, buffer[:limit]))
-                if taken:
-                    seconds_per_step = max((time.perf_counter() - chunk_start) / taken, 1e-7)
-                self.steps += taken
-                self._flush_steps(writer, buffer, taken)
-                for k in range(n_events):
-                    self.events.append((events[k, E_T], int(events[k, E_NODE]),
-                                        int(events[k, E_KIND]), int(events[k, E_CAUSE])))
+                chunk = advance_until(g, work, t, target, self.settings, max_steps=limit)
+                if chunk.steps:
+                    seconds_per_step = max((time.perf_counter() - chunk_start) / chunk.steps, 1e-7)
+                self.steps += chunk.steps
+                self._flush_steps(writer, work.steps, chunk.steps)
+                self.events.extend(work.event_rows(chunk.n_events))
                 self._flush_events(writer)
                 if bar is not None:
-                    bar.update(t_new - t)
+                    bar.update(chunk.t - t)
                     rate = self.steps / max(time.perf_counter() - wall, 1e-9)
                     bar.set_postfix(steps=self.steps, steps_per_s=f"{rate:.0f}")
-                t = t_new
+                t = chunk.t
                 self.t = t
-                if status != STEP_OK:
-                    raise self._failure(status, t, diag, faces, writer)
+                if chunk.status != STEP_OK:
+                    raise self._failure(chunk.status, t, work.failure, work.faces, writer)
                 if t == target:
                     cells, nodes = self.frame_arrays()
                     writer.write_frame(t, cells, nodes)

@@ -33,7 +33,8 @@ import numpy as np
 from numba import njit
 
 from . import materials as mats
-from .eos import JIT_ALLOCATING, curve_lagrangian_c2, tangent_modulus
+from .eos import curve_lagrangian_c2, tangent_modulus
+from .jit import JIT_ALLOCATING
 from .errors import InputError
 from .scheme.grid import BC_TRANSMISSIVE, C_DM, C_E, C_P, C_U, C_V, N_XM, N_XP, build_grid
 
@@ -55,7 +56,7 @@ def riemann_errors(problem, order: int | None = None, refine: int = 1, *,
     vacuum nodes at the end.
 
     ``dataset=False`` skips the output file: the steps are taken by
-    :func:`emuscl.scheme.step.advance` directly (the same kernel and time-step sequence
+    :func:`emuscl.scheme.driver.advance_to` directly (the same kernels and time-step sequence
     as :meth:`Simulation.run` for a deck without extra frames) and ``ds`` is None. It
     saves the NetCDF writing and reading, most of the cost of a small run.
     """
@@ -107,31 +108,17 @@ def riemann_errors(problem, order: int | None = None, refine: int = 1, *,
 def _advance_to_end(sim) -> float:
     """Step ``sim`` to its t_end without output (see :func:`riemann_errors`); returns t."""
     from .errors import NumericalFailure
+    from .scheme.driver import advance_to
     from .scheme.grid import STEP_OK
-    from .scheme.step import advance
 
     problem = sim.problem
-    g = sim.grid
-    n = g.n_cells
-    faces = np.zeros((6, n))
-    events = np.zeros((max(8 * (n + 1), 4096), 4))
-    diag = np.zeros(2, dtype=np.int64)
-    from .simulation import use_threads
-
-    threads = use_threads(n)  # as Simulation.run does
-    t, t_end = sim.t, problem.t_end
-    while t < t_end:
-        dt_max = t_end - t
-        status, dt, _ = advance(g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, g.bc_kind,
-                                g.bc_left, g.bc_right, faces, t, dt_max, problem.cfl,
-                                problem.order, problem.vacuum_epsilon, events, diag, threads)
-        if status != STEP_OK:
-            raise NumericalFailure(f"{problem.deck_path or problem.title}: step failed at "
-                                   f"t = {t:.6e} s (status {status}, index {int(diag[0])})")
-        t = t_end if dt >= dt_max * (1.0 - 1e-12) else t + dt
-        sim.steps += 1
-    sim.t = t
-    return t
+    chunk, steps = advance_to(sim.grid, problem.t_end, sim.settings, t=sim.t)
+    sim.steps += steps
+    sim.t = chunk.t
+    if chunk.status != STEP_OK:
+        raise NumericalFailure(f"{problem.deck_path or problem.title}: step failed at "
+                               f"t = {chunk.t:.6e} s (status {chunk.status})")
+    return chunk.t
 
 
 def observed_orders(n_cells, errors) -> list[float]:
@@ -271,8 +258,8 @@ def smooth_wave(case: str) -> SimpleWave:
 def smooth_errors(case: str, n_cells: int, order: int, cfl: float = 0.8) -> dict:
     """Run the smooth simple wave of ``case`` on ``n_cells`` and return L1 errors of the
     cell averages of V and u (in mass, integrated over x-length 1 m of domain)."""
+    from .scheme.driver import StepSettings, advance_to
     from .scheme.grid import STEP_OK
-    from .scheme.step import advance
 
     wave = smooth_wave(case)
     mu_edges = np.linspace(0.0, wave.length, n_cells + 1)
@@ -286,22 +273,10 @@ def smooth_errors(case: str, n_cells: int, order: int, cfl: float = 0.8) -> dict
         grid.cell_f[C_P] = wave.pressure(grid.cell_f[C_V])
     c_ref = float(wave.lagrangian_c(wave.V_ref))
     t_end = 0.25 * wave.length / c_ref
-    faces = np.zeros((6, n_cells))
-    events = np.zeros((2 * (n_cells + 1), 3))
-    diag = np.zeros(2, dtype=np.int64)
-    t = 0.0
-    steps = 0
-    from .simulation import use_threads
-
-    threads = use_threads(n_cells)
-    while t < t_end:
-        status, dt, _ = advance(wave.params, grid.cell_f, grid.cell_i, grid.node_f, grid.node_i,
-                                grid.bc_kind, grid.bc_left, grid.bc_right, faces, t, t_end - t,
-                                cfl, order, 1e-12, events, diag, threads)
-        if status != STEP_OK:
-            raise RuntimeError(f"smooth {case} run failed at t = {t}: status {status}")
-        t = t_end if dt >= (t_end - t) * (1 - 1e-12) else t + dt
-        steps += 1
+    settings = StepSettings(cfl=cfl, order=order, vacuum_epsilon=1e-12)
+    chunk, steps = advance_to(grid, t_end, settings)
+    if chunk.status != STEP_OK:
+        raise RuntimeError(f"smooth {case} run failed at t = {chunk.t}: status {chunk.status}")
     exact = wave.cell_averages(mu_edges, t_end)
     dm = np.diff(mu_edges)
     return dict(n_cells=n_cells, steps=steps, t=t_end,

@@ -24,7 +24,8 @@ import math
 
 from numba import njit
 
-from ..eos import INLINE, JIT, minimum_pressure
+from ..eos import minimum_pressure
+from ..jit import INLINE, JIT
 from ..materials import GAS, PHASE
 from .wavecurves import (
     S_C,

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..eos import INLINE, JIT
+from ..jit import INLINE, JIT
 from .wavecurves import ELASTIC_PLASTIC_RAREFACTION, ELASTIC_RAREFACTION, NO_WAVE, RAREFACTION
 
 

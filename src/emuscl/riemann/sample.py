@@ -51,7 +51,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ..eos import JIT, JIT_ALLOCATING, curve_dp
+from ..eos import curve_dp
+from ..jit import JIT, JIT_ALLOCATING
 from ..materials import GAS
 from .exact import R_P, R_STATUS, R_U_LEFT, R_U_RIGHT, R_V_LEFT, R_V_RIGHT, solve_node
 from .wavecurves import (

@@ -29,8 +29,6 @@ import numpy as np
 from numba import njit
 
 from ..eos import (
-    INLINE,
-    JIT,
     clipped_tau,
     curve_constants,
     curve_delta,
@@ -38,6 +36,7 @@ from ..eos import (
     curve_lagrangian_c2,
     yield_deltas,
 )
+from ..jit import INLINE, JIT
 from ..materials import GAMMA, GAS, PHASE, SOLID
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(4)

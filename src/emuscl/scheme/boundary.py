@@ -13,7 +13,8 @@ import math
 
 from numba import njit
 
-from ..eos import JIT, lagrangian_sound_speed
+from ..eos import lagrangian_sound_speed
+from ..jit import JIT
 from ..riemann.exact import (
     INVALID_STATE,
     OK,

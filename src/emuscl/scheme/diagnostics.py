@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ..eos import JIT, loop_kernels, specific_internal_energy
+from ..eos import specific_internal_energy
+from ..jit import JIT, loop_kernels
 from ..materials import PHASE, SOLID, WATER
 from .grid import (
     C_DM, C_E, C_P, C_TAU, C_U, C_V, CI_LAYER, CI_ROW, N_AP, N_AUM, N_AUP,
@@ -35,7 +36,7 @@ def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest):
     n_blocks = n // DIAG_BLOCK + 1  # nodes 0..n
     partial = np.empty((n_blocks, N_DIAG))
     for block in prange(n_blocks):
-        if block < 0:  # never (see emuscl.eos.loop_kernels)
+        if block < 0:  # never (see emuscl.jit.loop_kernels)
             continue
         start = block * DIAG_BLOCK
         scs = scs_solid = scs_water = scs_interface = mass = momentum = 0.0

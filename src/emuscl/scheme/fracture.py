@@ -6,7 +6,8 @@ import math
 
 from numba import njit
 
-from ..eos import INLINE, JIT, clipped_tau, curve_constants, curve_delta, yield_deltas
+from ..eos import clipped_tau, curve_constants, curve_delta, yield_deltas
+from ..jit import INLINE, JIT
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, TB_LAMBDA, TB_PF, WATER
 
 

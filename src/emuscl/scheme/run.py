@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..eos import JIT, pick_loop
+from ..jit import JIT, pick_loop
 from .diagnostics import (
     N_DIAG, first_tangled_node, probe_values, step_diagnostics, step_diagnostics_parallel,
 )
@@ -24,6 +24,7 @@ S_T, S_DT = 0, 1
 S_DIAG = 2
 # Columns of an event row.
 E_NODE, E_KIND, E_CAUSE, E_T = range(4)
+N_EVENT_COLUMNS = 4
 # Monitor slots: the lowest pressure ever carried by a closed cracked node.
 M_CRACKED_MIN_P = 0
 

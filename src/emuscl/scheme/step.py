@@ -27,8 +27,8 @@ import math
 
 from numba import njit, prange
 
-from ..eos import INLINE, JIT, cell_pressure, loop_kernels, curve_constants, curve_delta, minimum_pressure, water_volume
-from ..eos import clipped_tau, pick_loop, yield_deltas
+from ..eos import cell_pressure, clipped_tau, curve_constants, curve_delta, minimum_pressure, water_volume, yield_deltas
+from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
 from ..riemann.exact import (
     OK,
@@ -67,8 +67,10 @@ from .timestep import cfl_bound, choose_time_step
 
 # Face rows of the scratch array: left face V, u, P; right face V, u, P.
 F_VL, F_UL, F_PL, F_VR, F_UR, F_PR = range(6)
-# Diagnostic slots: failing node/cell index, what failed (0 node, 1 cell).
+N_FACE_ROWS = 6
+# Failure slots: failing node/cell index, what failed (0 node, 1 cell).
 D_INDEX, D_WHAT = range(2)
+N_FAILURE_SLOTS = 2
 
 
 @njit(**INLINE)
@@ -136,7 +138,7 @@ def cell_faces(params, cell_f, cell_i, faces, j):
 def _reconstruct_faces(params, cell_f, cell_i, faces):
     """Face states (5.2a,b) of every cell (:func:`cell_faces`)."""
     for j in prange(cell_f.shape[1]):
-        if j < 0:  # never (see emuscl.eos.loop_kernels)
+        if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
         cell_faces(params, cell_f, cell_i, faces, j)
 
@@ -173,7 +175,7 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
     dt_cfl = dt_max
     for i in prange(1, node_f.shape[1] - 1):
-        if i < 1:  # never (see emuscl.eos.loop_kernels)
+        if i < 1:  # never (see emuscl.jit.loop_kernels)
             continue
         row_l = cell_i[CI_ROW, i - 1]
         row_r = cell_i[CI_ROW, i]
@@ -388,7 +390,7 @@ def _accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
     if not fatigue:
         return
     for i in prange(1, node_f.shape[1] - 1):
-        if i < 1:  # never (see emuscl.eos.loop_kernels)
+        if i < 1:  # never (see emuscl.jit.loop_kernels)
             continue
         row_l = cell_i[CI_ROW, i - 1]
         row_r = cell_i[CI_ROW, i]
@@ -413,7 +415,7 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
     the first such cell is reported."""
     failed = 0
     for j in prange(cell_f.shape[1]):
-        if j < 0:  # never (see emuscl.eos.loop_kernels)
+        if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
         row = cell_i[CI_ROW, j]
         lam = dt / cell_f[C_DM, j]
@@ -477,7 +479,7 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
     other neighbour for both sides (a one-sided limiter), and zero if it has none."""
     n = cell_f.shape[1]
     for j in prange(n):
-        if j < 0:  # never (see emuscl.eos.loop_kernels)
+        if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
         node_f[N_XM, j] += node_f[N_AUM, j] * dt
         node_f[N_XP, j] += node_f[N_AUP, j] * dt
@@ -534,7 +536,7 @@ def advance(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, 
 
     ``threads`` None steps on one thread; an int (the count set by
     ``numba.set_num_threads``) uses the parallel loops. The kernels are chosen by the
-    argument's type (:func:`emuscl.eos.pick_loop`), so only those used are compiled."""
+    argument's type (:func:`emuscl.jit.pick_loop`), so only those used are compiled."""
     pick_loop(threads, reconstruct_faces, reconstruct_faces_parallel)(
         params, cell_f, cell_i, faces)
     return advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,

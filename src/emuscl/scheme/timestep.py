@@ -21,7 +21,7 @@ import math
 
 from numba import njit, prange
 
-from ..eos import INLINE, JIT, loop_kernels, pick_loop
+from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, PHASE
 from .grid import (
     C_DM, C_E, C_U, C_V, CI_ROW, N_AP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP,
@@ -79,7 +79,7 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
     bad = 0
     n = cell_f.shape[1]
     for j in prange(n):
-        if j < 0:  # never (see emuscl.eos.loop_kernels)
+        if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
         average_node(node_f, node_i, j, dt)
         shorter = min(shorter, closing_time(node_f, node_i, j, dt, eps))

@@ -1,0 +1,118 @@
+"""Numba plumbing shared by every kernel module: compile options, serial/parallel loop
+pairs, and the freshness check of Numba's on-disk cache.
+
+Nothing here is physics; :mod:`emuscl.eos`, :mod:`emuscl.riemann` and :mod:`emuscl.scheme`
+import their ``@njit`` options from this module.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import types
+from pathlib import Path
+
+from numba import njit, types as numba_types
+from numba.extending import overload
+
+# Kernels that allocate no arrays run without Numba's reference counting (NRT): with it
+# every call that passes an array costs an atomic incref/decref pair, more than a
+# node's quiet-region solve. The few that return new arrays use JIT_ALLOCATING.
+# ``forceinline`` and ``_nrt`` are set explicitly: Numba hands an unset flag on to the callees
+# it compiles on the way.
+JIT_ALLOCATING = dict(cache=True, nogil=True, error_model="numpy", forceinline=False, _nrt=True)
+JIT = dict(JIT_ALLOCATING, _nrt=False)
+# Small pieces inlined by LLVM into their callers (the gas branches of the wave curves):
+# a call that passes a side's tuple by value costs more than the arithmetic.
+INLINE = dict(JIT, forceinline=True)
+# Loops over all cells or nodes: parallel (prange) where emuscl asks for more than one
+# thread (numba.set_num_threads; see emuscl.scheme.driver.PARALLEL_THRESHOLD).
+PJIT = dict(JIT_ALLOCATING, parallel=True)  # a prange reduction allocates its partial sums
+
+
+def loop_kernels(function, allocating=False):
+    """Compile a ``prange`` loop twice: on one thread (``JIT``, prange runs as range;
+    ``JIT_ALLOCATING`` if the loop allocates a scratch array) and over threads
+    (``PJIT``). Returns (serial, parallel).
+
+    The parallel copy is a new function object named ``<name>_parallel`` with the same
+    code, so that Numba's cache (keyed on the qualified name, not on the ``parallel``
+    option) keeps the two apart; it is compiled only when a parallel run calls it.
+    Helpers called per cell or node are ``INLINE`` or ``JIT`` (no reference counting),
+    so a call that passes the grid arrays costs no more than its arguments.
+
+    Each loop body starts with an ``if index < first: continue`` (below the loop's first
+    index) that never fires: in the parallel copy Numba's loop bounds come from a
+    run-time schedule, so LLVM cannot see that the index is non-negative and keeps the
+    negative-index wraparound of every array access; the test tells it (about 5 % off a
+    two-thread step of Sod at 10^5 cells).
+    """
+    name = function.__name__ + "_parallel"
+    code = function.__code__.replace(co_name=name,
+                                     co_qualname=function.__qualname__ + "_parallel")
+    twin = types.FunctionType(code, function.__globals__, name, function.__defaults__,
+                              function.__closure__)
+    twin.__qualname__ = function.__qualname__ + "_parallel"
+    twin.__doc__ = function.__doc__
+    twin.__module__ = function.__module__
+    return njit(**(JIT_ALLOCATING if allocating else JIT))(function), njit(**PJIT)(twin)
+
+
+def pick_loop(threads, serial, parallel):
+    """``serial`` for ``threads`` None, else ``parallel`` (see :func:`loop_kernels`).
+
+    In compiled code the choice is made from the argument's type, so that only the chosen
+    kernel is compiled: an ``if threads is None`` branch is not pruned for an integer
+    ``threads``, and both kernels would be compiled."""
+    return serial if threads is None else parallel
+
+
+@overload(pick_loop)
+def _pick_loop(threads, serial, parallel):
+    if isinstance(threads, (numba_types.NoneType, numba_types.Omitted)):
+        return lambda threads, serial, parallel: serial
+    return lambda threads, serial, parallel: parallel
+
+
+_PACKAGE_ROOT = Path(__file__).resolve().parent
+_cache_checked = False
+
+
+def _kernel_source_digest(root: Path) -> str:
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        text = path.read_bytes()
+        if b"@njit" in text:  # only modules with kernels can make a cache stale
+            digest.update(path.relative_to(root).as_posix().encode())
+            digest.update(text)
+    return digest.hexdigest()
+
+
+def ensure_fresh_cache() -> None:
+    """Drop Numba's on-disk caches of emuscl when any kernel source changed.
+
+    Numba keys a cached function on its own file only: a kernel that calls kernels of
+    another module keeps its stale machine code when only the callee's file changes.
+    One hash over all of emuscl's kernel modules, kept beside the caches, removes the
+    whole cache whenever anything changed. Called once per process by
+    :func:`emuscl.materials.pack`, which builds the parameter table of every kernel call,
+    so before the first kernel runs and never at import; a no-op under
+    ``NUMBA_DISABLE_JIT``.
+    """
+    global _cache_checked
+    if _cache_checked:
+        return
+    _cache_checked = True
+    if os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"):
+        return
+    stamp = _PACKAGE_ROOT / "__pycache__" / "emuscl-kernels.sha256"
+    value = _kernel_source_digest(_PACKAGE_ROOT)
+    try:
+        if stamp.exists() and stamp.read_text() == value:
+            return
+        for cache in list(_PACKAGE_ROOT.rglob("*.nbi")) + list(_PACKAGE_ROOT.rglob("*.nbc")):
+            cache.unlink(missing_ok=True)
+        stamp.parent.mkdir(exist_ok=True)
+        stamp.write_text(value)
+    except OSError:  # read-only install: Numba then caches elsewhere or not at all
+        pass
