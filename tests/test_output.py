@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import emuscl
 import emuscl.output as out
 from emuscl.errors import InputError
 from emuscl.output import RunWriter, open_run, read_group
@@ -238,7 +239,7 @@ def test_readable_while_writer_open_same_process(tmp_path):
 
 def _env():
     env = dict(os.environ)
-    src = os.path.dirname(os.path.dirname(out.__file__))
+    src = os.path.dirname(os.path.dirname(emuscl.__file__))
     env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
     env.pop("HDF5_USE_FILE_LOCKING", None)
     return env

@@ -12,9 +12,15 @@ Two kinds of failure reach the user:
 
 Recoverable oddities of the input (a solid state put on its yield line) are reported as
 :class:`InputWarning` through :mod:`warnings`.
+
+Two helpers every layer uses live here, the lowest module: :func:`one_line` (an exception
+as one line of text, for messages that must stay one line) and :func:`package_version`
+(the installed version of emuscl, stored in every output).
 """
 
 from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
 
 # Exit codes of the ``emuscl`` command (DESIGN.md, "Exit codes and errors").
 OK = 0
@@ -50,3 +56,29 @@ class NumericalFailure(Exception):
 
 class InputWarning(UserWarning):
     """An input was accepted after a small correction (named in the message)."""
+
+
+# The version recorded when emuscl runs from a source tree without installed metadata
+# (a valid PEP 440 version, so tools parsing it do not fail).
+UNKNOWN_VERSION = "0+unknown"
+
+
+def one_line(exc: BaseException, *, with_type: bool = False) -> str:
+    """``exc`` as one line: its message with every run of whitespace made one space.
+
+    An empty message gives the exception's type name. ``with_type=True`` prefixes the
+    type name (``"KeyError: 'x'"``), for messages read without the code that raised them.
+    """
+    text = " ".join(str(exc).split())
+    name = type(exc).__name__
+    if with_type:
+        return f"{name}: {text}" if text else name
+    return text or name
+
+
+def package_version() -> str:
+    """The installed version of emuscl (:data:`UNKNOWN_VERSION` without package metadata)."""
+    try:
+        return version("emuscl")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return UNKNOWN_VERSION

@@ -1,0 +1,245 @@
+"""The run file's schema: dimensions, variable names, dtypes, units, flags and chunking.
+
+The layout is described in ``docs/output.md``. This module also holds the checks every
+writer call shares (names, array shapes and dtypes, key sets) and the conversion of
+Python values into attributes that h5netcdf stores and xarray returns unchanged.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Mapping, Sequence
+
+import h5py
+import numpy as np
+
+from ..materials import PHASE_NAMES
+
+SCHEMA_VERSION = 1
+CONVENTIONS = "CF-1.8"
+
+# Rows per HDF5 chunk along the unlimited dimensions (frames are one per chunk).
+STEP_CHUNK = 1024
+EVENT_CHUNK = 1024
+TIME_CHUNK = 1024  # of the 1-D ``time`` coordinate
+
+# Group attribute: 0 while a group is being written, 1 after (a torn group is detectable).
+COMPLETE_ATTR = "_emuscl_complete"
+
+# The first eight bytes of every HDF5 file.
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+# ``time``, ``step`` and ``event`` are unlimited; ``node`` has one more entry than ``cell``.
+DIMS = ("time", "cell", "node", "step", "event")
+CELL_STATIC = ("r", "dr", "layer", "phase")
+CELL_VARS = ("x", "rho", "u", "p", "e", "tau")
+NODE_VARS = ("x_minus", "x_plus", "vacuum", "cracked", "damage")
+STEP_VARS = (
+    "t_step",
+    "dt",
+    "scs",
+    "scs_solid",
+    "scs_water",
+    "scs_interface",
+    "mass",
+    "momentum",
+)
+EVENT_VARS = ("event_t", "event_node", "event_kind", "event_cause")
+ROOT_VARS = ("time",) + CELL_STATIC + CELL_VARS + NODE_VARS + STEP_VARS + EVENT_VARS
+# Every fixed root member of a run file (probe variables come on top: ``probe_*``).
+ROOT_NAMES = frozenset(DIMS + ROOT_VARS)
+PROBE_PREFIX = "probe_"
+
+F8 = np.dtype("float64")
+I1 = np.dtype("int8")
+I4 = np.dtype("int32")
+
+# name -> (dtype, units, long_name)
+META: dict[str, tuple[np.dtype, str, str]] = {
+    "time": (F8, "s", "frame time"),
+    "r": (F8, "m", "mass coordinate of the cell centre"),
+    "dr": (F8, "m", "mass width of the cell"),
+    "layer": (I4, "1", "0-based index of the deck layer"),
+    "phase": (I1, "1", "phase code of the cell material"),
+    "x": (F8, "m", "cell centre position"),
+    "rho": (F8, "kg m-3", "density"),
+    "u": (F8, "m s-1", "velocity"),
+    "p": (F8, "Pa", "pressure"),
+    "e": (F8, "J kg-1", "specific internal energy"),
+    "tau": (F8, "Pa", "shear stress"),
+    "x_minus": (F8, "m", "node position, left face"),
+    "x_plus": (F8, "m", "node position, right face"),
+    "vacuum": (I1, "1", "vacuum at node"),
+    "cracked": (I1, "1", "node cracked (phi of eq. 2.11)"),
+    "damage": (F8, "1", "Tuler-Butcher damage integral divided by K"),
+    "t_step": (F8, "s", "time at the end of the step"),
+    "dt": (F8, "s", "time step"),
+    "scs": (F8, "m", "sum of vacuum widths (SCS)"),
+    "scs_solid": (F8, "m", "sum of vacuum widths between solids (spall)"),
+    "scs_water": (F8, "m", "sum of vacuum widths in water (cavitation)"),
+    "scs_interface": (F8, "m", "sum of vacuum widths at layer interfaces"),
+    "mass": (F8, "kg m-2", "total mass per unit area"),
+    "momentum": (F8, "kg m-1 s-1", "total momentum per unit area"),
+    "event_t": (F8, "s", "time of the vacuum event"),
+    "event_node": (I4, "1", "node index of the vacuum event"),
+    "event_kind": (I1, "1", "vacuum event kind"),
+    "event_cause": (I1, "1", "vacuum event cause"),
+}
+# name -> (flag_values, flag_meanings) of the CF flag variables
+FLAGS: dict[str, tuple[list[int], str]] = {
+    "vacuum": ([0, 1], "closed open"),
+    "cracked": ([0, 1], "intact cracked"),
+    "event_kind": ([0, 1], "close open"),
+    "event_cause": ([0, 1], "local_riemann_problem_or_cavitation tuler_butcher_fracture"),
+}
+# probe quantity -> (units, long_name)
+PROBE_META = {
+    "u": ("m s-1", "velocity"),
+    "p": ("Pa", "pressure"),
+    "x": ("m", "position"),
+}
+PROBE_QUANTITIES = "upx"
+
+# Names of probes, groups and group entries.
+_NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.+-]*$")
+# The separator of the ``layer_materials`` attribute (a string array does not round-trip).
+MATERIAL_SEPARATOR = ","
+
+
+def probe_variables(name: str) -> tuple[str, str, str]:
+    """The step variables of probe ``name``: ``probe_NAME_u``, ``_p``, ``_x``."""
+    return tuple(f"{PROBE_PREFIX}{name}_{q}" for q in PROBE_QUANTITIES)
+
+
+def layer_materials(ds_or_attr) -> list[str]:
+    """The material names of the layers from a run dataset (or the raw attribute)."""
+    attr = ds_or_attr
+    if hasattr(ds_or_attr, "variables"):
+        attr = ds_or_attr["layer"].attrs.get("layer_materials", "")
+    if not isinstance(attr, str):  # tolerate a string array written by someone else
+        return [str(a) for a in np.atleast_1d(attr)]
+    return attr.split(MATERIAL_SEPARATOR) if attr else []
+
+
+def unlimited_members(h5) -> dict[str, list[str]]:
+    """Names of the root datasets of an open file along each unlimited dimension."""
+    probes = [k for k in h5 if k.startswith(PROBE_PREFIX)]
+    members = {
+        "time": ["time", *CELL_VARS, *NODE_VARS],
+        "step": [*STEP_VARS, *probes],
+        "event": list(EVENT_VARS),
+    }
+    return {dim: [k for k in names if k in h5] for dim, names in members.items()}
+
+
+def set_var_attrs(var, name: str) -> None:
+    """``units``, ``long_name`` and, for flags, ``flag_values``/``flag_meanings``."""
+    dtype, units, long_name = META[name]
+    var.attrs["units"] = units
+    var.attrs["long_name"] = long_name
+    if name in FLAGS:
+        values, meanings = FLAGS[name]
+        var.attrs["flag_values"] = np.array(values, dtype=dtype)
+        var.attrs["flag_meanings"] = meanings
+
+
+def set_phase_flags(var) -> None:
+    """The phase codes of :mod:`emuscl.materials` as CF flags of the ``phase`` variable."""
+    codes = sorted(PHASE_NAMES)
+    var.attrs["flag_values"] = np.array(codes, dtype=I1)
+    var.attrs["flag_meanings"] = " ".join(PHASE_NAMES[c] for c in codes)
+
+
+# --------------------------------------------------------------------------- attributes
+
+
+def attr_value(key: str, value):
+    """Convert a Python/NumPy value into something h5netcdf stores and xarray returns."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (bool, np.bool_)):
+        return np.int8(value)
+    if isinstance(value, int):
+        return np.int64(value)
+    if isinstance(value, float):
+        return np.float64(value)
+    if isinstance(value, np.generic):
+        if value.dtype.kind in "iuf":
+            return value
+        if value.dtype.kind in "US":
+            return str(value)
+    if isinstance(value, Mapping):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple, np.ndarray)):
+        arr = np.asarray(value)
+        if arr.ndim == 1 and arr.size > 0 and arr.dtype.kind in "iuf":
+            return arr
+        if arr.ndim == 1 and arr.size > 0 and arr.dtype.kind == "b":
+            return arr.astype(np.int8)
+        return json.dumps(np.asarray(value).tolist() if isinstance(value, np.ndarray) else value)
+    raise TypeError(f"attribute {key!r}: cannot store a value of type {type(value).__name__}")
+
+
+def attr_type(value, stored: bool = False) -> str:
+    """Type code of a converted scalar attribute value (or of a stored attribute dtype)."""
+    dtype = value if stored else (None if isinstance(value, str) else np.asarray(value).dtype)
+    if dtype is None or h5py.check_string_dtype(dtype) is not None:
+        return "str"
+    return np.dtype(dtype).str
+
+
+def python_value(value):
+    """Attribute value as read back -> plain Python where that is exact."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, bytes):
+        return value.decode()
+    return value
+
+
+def is_complete(attrs) -> bool:
+    """A group is complete unless its ``_emuscl_complete`` attribute says 0."""
+    flag = np.asarray(attrs.get(COMPLETE_ATTR, 1)).reshape(-1)
+    return flag.size == 0 or int(flag[0]) == 1
+
+
+# --------------------------------------------------------------------------- checks
+
+
+def check_name(what: str, name) -> str:
+    """``name`` if it is a valid probe, group or entry name; else ``ValueError``."""
+    if not isinstance(name, str) or not _NAME_RE.match(name):
+        raise ValueError(
+            f"{what} {name!r}: must start with a letter or '_' and contain only letters, "
+            "digits and _ . + -"
+        )
+    return name
+
+
+def as_array(what: str, value, dtype: np.dtype, length: int) -> np.ndarray:
+    """``value`` as a contiguous 1-D array of ``dtype`` and ``length``; checks range."""
+    arr = np.asarray(value)
+    if arr.shape != (length,):
+        raise ValueError(f"{what}: expected shape ({length},), got {arr.shape}")
+    kinds = "biu" if dtype.kind in "iu" else "biuf"
+    if arr.dtype.kind not in kinds:
+        raise TypeError(f"{what}: expected {dtype} values, got dtype {arr.dtype}")
+    if dtype.kind in "iu" and arr.dtype != dtype and arr.size:
+        info = np.iinfo(dtype)
+        if arr.min() < info.min or arr.max() > info.max:
+            raise ValueError(f"{what}: values out of range for {dtype}")
+    return np.ascontiguousarray(arr, dtype=dtype)
+
+
+def check_keys(what: str, given: Mapping, expected: Sequence[str]) -> None:
+    """``ValueError`` naming the missing and unknown keys of ``given``."""
+    missing = [k for k in expected if k not in given]
+    extra = [k for k in given if k not in expected]
+    if missing or extra:
+        parts = []
+        if missing:
+            parts.append(f"missing {', '.join(missing)}")
+        if extra:
+            parts.append(f"unknown {', '.join(map(str, extra))}")
+        raise ValueError(f"{what}: {'; '.join(parts)}")
