@@ -231,6 +231,7 @@ class RunWriter:
             raise ValueError(f"{self.path}: writer is closed")
 
     def _flush(self) -> None:
+        """``H5Fflush``: ``h5netcdf.File.flush`` alone leaves the HDF5 file unflushed."""
         self._h5.flush()
 
     @staticmethod
