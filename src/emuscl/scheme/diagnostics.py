@@ -7,11 +7,12 @@ from numba import njit, prange
 
 from ..eos import specific_internal_energy
 from ..jit import JIT, loop_kernels
-from ..materials import PHASE, SOLID, WATER
+from ..materials import PHASE
 from .grid import (
     C_DM, C_E, C_P, C_TAU, C_U, C_V, CI_LAYER, CI_ROW, N_AP, N_AUM, N_AUP,
     N_PS, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
 )
+from .nodekinds import CAVITATION, INTERFACE, SPALL, node_kind
 
 (D_SCS, D_SCS_SOLID, D_SCS_WATER, D_SCS_INTERFACE, D_MASS, D_MOMENTUM) = range(6)
 N_DIAG = 6
@@ -51,13 +52,14 @@ def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest):
             gap = node_f[N_XP, i] - node_f[N_XM, i]
             scs += gap
             if 0 < i < n:
-                phase_l = int(params[cell_i[CI_ROW, i - 1], PHASE])
-                phase_r = int(params[cell_i[CI_ROW, i], PHASE])
-                if cell_i[CI_LAYER, i - 1] != cell_i[CI_LAYER, i]:
+                kind = node_kind(int(params[cell_i[CI_ROW, i - 1], PHASE]),
+                                 int(params[cell_i[CI_ROW, i], PHASE]),
+                                 cell_i[CI_LAYER, i - 1], cell_i[CI_LAYER, i])
+                if kind == INTERFACE:
                     scs_interface += gap
-                elif phase_l == SOLID and phase_r == SOLID:
+                elif kind == SPALL:
                     scs_solid += gap
-                elif phase_l == WATER and phase_r == WATER:
+                elif kind == CAVITATION:
                     scs_water += gap
         partial[block, D_SCS] = scs
         partial[block, D_SCS_SOLID] = scs_solid

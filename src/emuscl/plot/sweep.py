@@ -1,11 +1,5 @@
 """Plots of a sweep result (``sweep.nc``): each metric against the swept parameters.
 
-:func:`emuscl.sweep.plot_sweep` delegates here (``emuscl plot SWEEP.nc`` reaches it through
-:mod:`emuscl.plot`). Figures are drawn inside :func:`emuscl.plot.plot_style` and written
-with :func:`emuscl.plot.save`, so they share the run plots' style (rcParams, greyscale-safe
-series, cividis) and this module never imports matplotlib itself: pyplot comes from
-``plot_style``.
-
 * one parameter (grid), or zip mode: a line plot of the metric against the (first)
   parameter; failed cases as crosses on the bottom axis, skipped ones as open squares;
 * two or more parameters (grid): a heat map against the first two, with any further
@@ -13,7 +7,8 @@ series, cividis) and this module never imports matplotlib itself: pyplot comes f
   undefined there (e.g. no spall); crosses: failed cases.
 
 Parameters with ``spacing = "log"`` (``logspace`` in the sweep file) get a log axis.
-String-valued parameters are categorical axes.
+String-valued parameters are categorical axes. The figures share the run figures' style
+(:mod:`emuscl.plot.style`).
 """
 
 from __future__ import annotations
@@ -25,15 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
+from .style import PROFILE_WIDTH, SERIES, _scale, plot_style, save
 
-__all__ = ["plot_sweep", "metric_variables"]
-
-FIG_WIDTH = 6.5  # in (a page width, as the run plots)
+#: Height of a sweep figure (in; the width is a page width, as the run figures).
 FIG_HEIGHT = 3.2
 
-_UP = ((1e9, "G"), (1e6, "M"), (1e3, "k"), (1.0, ""))
-_DOWN = ((1.0, ""), (1e-3, "m"), (1e-6, "µ"), (1e-9, "n"))
+#: The run files' CF-style units as axis text.
 _UNIT_TEXT = {"m s-1": "m/s", "kg m-3": "kg/m³", "1": ""}
 
 
@@ -61,28 +54,14 @@ def _parameters(ds) -> tuple[str, list[dict]]:
     return mode, params
 
 
-def _scale(values, unit: str) -> tuple[float, str]:
-    """(factor, prefixed unit) so that the largest |value| / factor lies in [1, 1000)."""
+def _metric_scale(values, unit: str) -> tuple[float, str]:
+    """(factor, prefixed unit) of a sweep variable's CF unit (:func:`_scale`; velocities,
+    densities and dimensionless values without a prefix)."""
     text = _UNIT_TEXT.get(unit, unit)
-    arr = np.asarray(values, dtype=float)
-    arr = arr[np.isfinite(arr)]
-    big = float(np.max(np.abs(arr))) if arr.size else 0.0
-    if big == 0.0 or not text or text in ("m/s", "kg/m³"):
-        return 1.0, text
-    if text in ("m", "s"):
-        if big >= 0.1:
-            return 1.0, text
-        for factor, prefix in _DOWN:
-            if big >= factor:
-                return factor, prefix + text
-        return _DOWN[-1][0], _DOWN[-1][1] + text
-    for factor, prefix in _UP:
-        if big >= factor:
-            return factor, prefix + text
-    return 1.0, text
+    return _scale(values, text, prefixed=bool(text) and text not in ("m/s", "kg/m³"))
 
 
-def _label(text: str, unit: str) -> str:
+def _metric_label(text: str, unit: str) -> str:
     return f"{text} ({unit})" if unit else text
 
 
@@ -100,11 +79,11 @@ def _param_axis(ds, name, param):
     unit = str(ds[name].attrs.get("units", "")) if name in ds else ""
     factor, text = (1.0, "")
     if numeric and unit and unit != "1" and param.get("spacing") != "log":
-        factor, text = _scale(pos, unit)
+        factor, text = _metric_scale(pos, unit)
     elif unit and unit != "1":
         text = _UNIT_TEXT.get(unit, unit)
     label = f"{name} = {param.get('path', name)}"
-    return pos / factor, ticks, numeric, _label(label, text)
+    return pos / factor, ticks, numeric, _metric_label(label, text)
 
 
 def _edges(centres: np.ndarray, log: bool) -> np.ndarray:
@@ -133,11 +112,9 @@ def _line(plt, ds, var, x_name, x_param, status, title_extra=""):
     else:
         pos, ticks, numeric, xlabel = np.arange(y.size, dtype=float), None, True, "case"
     name, long_name, unit = _metric_text(da)
-    factor, yunit = _scale(y, unit)
-    from .plot import SERIES
-
+    factor, yunit = _metric_scale(y, unit)
     colour, style, marker = SERIES[0]
-    fig, ax = plt.subplots(figsize=(FIG_WIDTH, FIG_HEIGHT))
+    fig, ax = plt.subplots(figsize=(PROFILE_WIDTH, FIG_HEIGHT))
     ok = status == "ok"
     order = np.argsort(pos, kind="stable")
     ax.plot(pos[order][ok[order]], y[order][ok[order]] / factor, color=colour, ls=style,
@@ -156,7 +133,7 @@ def _line(plt, ds, var, x_name, x_param, status, title_extra=""):
     if ticks is not None:
         ax.set_xticks(pos, ticks)
     ax.set_xlabel(xlabel)
-    ax.set_ylabel(_label(name, yunit))
+    ax.set_ylabel(_metric_label(name, yunit))
     ax.set_title(_wrap(f"{name}: {long_name}{title_extra}"), fontsize="small")
     if not ok.all() or undefined.any():
         ax.legend(loc="best")
@@ -179,14 +156,14 @@ def _heat(plt, ds, var, dims, params, sel_text):
     z = z[np.ix_(yo, xo)]
     status = status[np.ix_(yo, xo)]
     name, long_name, unit = _metric_text(da)
-    factor, zunit = _scale(z, unit)
-    fig, ax = plt.subplots(figsize=(FIG_WIDTH, FIG_HEIGHT + 0.6))
+    factor, zunit = _metric_scale(z, unit)
+    fig, ax = plt.subplots(figsize=(PROFILE_WIDTH, FIG_HEIGHT + 0.6))
     ax.set_facecolor("0.93")
     ax.grid(False)
     mesh = ax.pcolormesh(_edges(xpos, xlog), _edges(ypos, ylog),
                          np.ma.masked_invalid(z / factor), shading="flat")
     bar = fig.colorbar(mesh, ax=ax)
-    bar.set_label(_label(name, zunit))
+    bar.set_label(_metric_label(name, zunit))
     gx, gy = np.meshgrid(xpos, ypos)
     for mask, mark, text in ((status == "failed", "x", "failed"),
                              (status == "skipped", "s", "skipped")):
@@ -212,8 +189,6 @@ def _heat(plt, ds, var, dims, params, sel_text):
 
 def plot_sweep(ds, directory) -> list[Path]:
     """Write ``directory/sweep_VARIABLE.png`` for every metric of ``ds``; returns them."""
-    from .plot import plot_style, save
-
     if "status" not in ds:
         raise InputError("not an emuscl sweep result (no 'status' variable)")
     directory = Path(directory)

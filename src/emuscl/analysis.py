@@ -1,0 +1,389 @@
+"""What a run file says, beyond its arrays: node kinds, vacuum intervals, first openings,
+the pull-back of a velocity history and the metrics of a sweep.
+
+Used by the plots, the sweeps, the verification and the tests. The functions read the
+run file of :mod:`emuscl.output` (an :class:`xarray.Dataset`, or a mapping of arrays with
+the same variables). Node and cell conventions: node ``i`` sits between cells ``i - 1``
+and ``i``; an open vacuum at node ``i`` spans ``[x_minus[i], x_plus[i]]``; an event of
+kind :data:`OPENING` opens the vacuum at its node, any other kind closes it.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+from typing import Callable, Iterable
+
+import numpy as np
+
+from .errors import InputError
+from .scheme.nodekinds import BOUNDARY, CAVITATION, INTERFACE, OTHER, SPALL, classify_nodes
+
+__all__ = [
+    "BOUNDARY", "SPALL", "CAVITATION", "INTERFACE", "OTHER", "OPENING", "METRICS",
+    "PULLBACK_TOLERANCE", "variable", "has_variable", "frame_times", "frame_values",
+    "events", "last_time", "interface_nodes", "probe_names", "node_kinds",
+    "vacuum_intervals", "first_opening", "first_openings", "velocity_pullback",
+    "probe_solid", "riemann_states", "compute_metrics",
+]
+
+#: ``event_kind`` of a vacuum opening (the events of :mod:`emuscl.scheme.fracture`).
+OPENING = 1
+
+#: Fraction of the peak velocity a history must fall (rise) by for a maximum (minimum)
+#: to count in :func:`velocity_pullback`; smaller wiggles are numerical noise.
+PULLBACK_TOLERANCE = 0.02
+
+#: Sweep metrics: name -> (units, long name, needs a probe)
+METRICS: dict[str, tuple[str, str, bool]] = {
+    "spall_onset_time": ("s", "time of the first vacuum opening inside a solid layer", False),
+    "spall_depth": ("m", "depth of the first spall below the top (right) surface of its "
+                    "layer, at onset", False),
+    "first_cavitation_time": ("s", "time of the first vacuum opening inside a water layer",
+                              False),
+    "max_scs": ("m", "largest sum of vacuum widths (SCS)", False),
+    "max_scs_solid": ("m", "largest sum of vacuum widths between solid cells (spall)", False),
+    "max_scs_water": ("m", "largest sum of vacuum widths between water cells (cavitation)",
+                      False),
+    "peak_pressure": ("Pa", "largest pressure at the probe", True),
+    "peak_velocity": ("m s-1", "velocity of largest magnitude at the probe (signed)", True),
+    "free_surface_pullback": ("m s-1", "pull-back of the probe velocity: first maximum minus "
+                              "the following minimum", True),
+    "spall_strength": ("Pa", "acoustic spall strength 1/2 rho_a c_L (pull-back) of the "
+                       "probe's solid", True),
+    "run_time": ("s", "wall time of the run", False),
+    "step_count": ("1", "number of time steps", False),
+}
+
+
+# --------------------------------------------------------------------------------------
+# reading a run file (a Dataset or a mapping of arrays)
+# --------------------------------------------------------------------------------------
+
+
+def variable(ds, name: str) -> np.ndarray:
+    """The values of variable ``name``."""
+    return np.asarray(ds[name].values if hasattr(ds[name], "values") else ds[name])
+
+
+def has_variable(ds, name: str) -> bool:
+    """Whether ``ds`` holds a variable ``name``."""
+    try:
+        return name in ds.variables if hasattr(ds, "variables") else name in ds
+    except TypeError:
+        return False
+
+
+def frame_times(ds) -> np.ndarray:
+    """The times of the frames (s)."""
+    return np.asarray(variable(ds, "time"), dtype=float).ravel()
+
+
+def frame_values(ds, name: str, k: int) -> np.ndarray:
+    """Variable ``name`` (on the time dimension) at frame ``k``."""
+    var = ds[name]
+    if hasattr(var, "isel"):
+        return np.asarray(var.isel(time=k).values)
+    return np.asarray(var)[k]
+
+
+def _event_columns(ds):
+    """``(t, node, kind)`` arrays of the event list (empty without one)."""
+    if not has_variable(ds, "event_t"):
+        z = np.zeros(0)
+        return z, z.astype(int), z.astype(int)
+    return (np.asarray(variable(ds, "event_t"), dtype=float),
+            np.asarray(variable(ds, "event_node"), dtype=int),
+            np.asarray(variable(ds, "event_kind"), dtype=int))
+
+
+def events(ds):
+    """``(t, node, kind, cause)`` arrays of the event list (empty without one)."""
+    t, node, kind = _event_columns(ds)
+    cause = (np.asarray(variable(ds, "event_cause"), dtype=int) if has_variable(ds, "event_t")
+             else kind.copy())
+    return t, node, kind, cause
+
+
+def last_time(ds) -> float:
+    """The run's last time: its last frame or its last step, whichever is later."""
+    times = frame_times(ds)
+    t = float(times[-1]) if times.size else 0.0
+    if has_variable(ds, "t_step"):
+        ts = np.asarray(variable(ds, "t_step"), dtype=float)
+        if ts.size:
+            t = max(t, float(ts[-1]))
+    return t
+
+
+def interface_nodes(layer) -> np.ndarray:
+    """Nodes (1..n-1) whose two cells belong to different layers."""
+    layer = np.asarray(layer)
+    return np.flatnonzero(layer[1:] != layer[:-1]) + 1
+
+
+def probe_names(ds) -> list[str]:
+    """Names of the probes whose u, p and x histories the run holds, in file order."""
+    names = []
+    variables = ds.variables if hasattr(ds, "variables") else ds
+    for key in variables:
+        m = re.fullmatch(r"probe_(.+)_u", str(key))
+        if m and has_variable(ds, f"probe_{m.group(1)}_p") and \
+                has_variable(ds, f"probe_{m.group(1)}_x"):
+            names.append(m.group(1))
+    return names
+
+
+# --------------------------------------------------------------------------------------
+# node kinds, vacuums, openings
+# --------------------------------------------------------------------------------------
+
+
+def node_kinds(ds) -> np.ndarray:
+    """Kind of every node (int8): BOUNDARY, SPALL, CAVITATION, INTERFACE or OTHER, by
+    :func:`emuscl.scheme.nodekinds.classify_nodes` (the split of ``scs_solid`` /
+    ``scs_water`` / ``scs_interface``)."""
+    layer = np.ascontiguousarray(variable(ds, "layer"))
+    phase = np.ascontiguousarray(variable(ds, "phase"))
+    kinds = np.full(layer.size + 1, BOUNDARY, dtype=np.int8)
+    classify_nodes(phase, layer, kinds)
+    return kinds
+
+
+def vacuum_intervals(ds) -> list[tuple[int, float, float, bool]]:
+    """Open intervals of every vacuum from the event list: ``(node, t_open, t_close,
+    still_open)``; a vacuum still open at the end closes at the run's last time."""
+    t, node, kind = _event_columns(ds)
+    t_end = last_time(ds)
+    opened: dict[int, float] = {}
+    out: list[tuple[int, float, float, bool]] = []
+    for ti, ni, ki in zip(t, node, kind):
+        ni = int(ni)
+        if ki == OPENING:
+            opened.setdefault(ni, float(ti))
+        elif ni in opened:
+            out.append((ni, opened.pop(ni), float(ti), False))
+    for ni, t0 in opened.items():
+        out.append((ni, t0, max(t_end, t0), True))
+    out.sort(key=lambda r: (r[1], r[0]))
+    return out
+
+
+def _opening_kinds(ds):
+    """(t, node, node kind) of the openings in the event list, in event order."""
+    t, node, kind = _event_columns(ds)
+    if t.size == 0:
+        return t, node, node
+    kinds = node_kinds(ds)
+    opening = (kind == OPENING) & (node >= 0) & (node < kinds.size)
+    t, node = t[opening], node[opening]
+    return t, node, kinds[node].astype(int)
+
+
+def first_openings(ds) -> dict[int, float]:
+    """First opening time per node kind (SPALL, CAVITATION, INTERFACE, ...)."""
+    first: dict[int, float] = {}
+    for ti, ki in zip(*_opening_kinds(ds)[::2]):
+        first.setdefault(int(ki), float(ti))
+    return first
+
+
+def first_opening(ds, kind: int) -> tuple[float, np.ndarray]:
+    """(time of the first opening at a node of ``kind``, the nodes of that kind opening at
+    that time); ``(nan, [])`` if none opened."""
+    t, node, kinds = _opening_kinds(ds)
+    hit = kinds == kind
+    if not hit.any():
+        return math.nan, np.zeros(0, dtype=int)
+    first = int(np.argmax(hit))
+    return float(t[first]), node[hit & (t == t[first])]
+
+
+def velocity_pullback(u, tolerance: float = PULLBACK_TOLERANCE) -> float:
+    """Pull-back Δu of a velocity history: its first maximum minus the following minimum.
+
+    The history is taken in the direction of its largest excursion (a free surface moving
+    left is mirrored). Starting where it first reaches half its peak, the first maximum is
+    the running maximum up to the first fall by more than ``tolerance`` times the peak; the
+    following minimum is the running minimum from there up to the first rise by more than
+    that (or to the end of the record). NaN without a fall after the maximum (no pull-back).
+    """
+    u = np.asarray(u, dtype=float)
+    u = u[np.isfinite(u)]
+    if u.size < 3:
+        return math.nan
+    v = u * (1.0 if u[np.argmax(np.abs(u))] >= 0 else -1.0)
+    peak = float(v.max())
+    if not peak > 0:
+        return math.nan
+    tol = tolerance * peak
+    i = int(np.argmax(v >= 0.5 * peak))
+    high = v[i]
+    while i < v.size and v[i] >= high - tol:
+        high = max(high, v[i])
+        i += 1
+    if i == v.size:
+        return math.nan
+    low = v[i]
+    while i < v.size and v[i] <= low + tol:
+        low = min(low, v[i])
+        i += 1
+    return float(high - low)
+
+
+# --------------------------------------------------------------------------------------
+# the deck's side of an analysis
+# --------------------------------------------------------------------------------------
+
+
+def probe_solid(problem, probe_name: str, where: str):
+    """The (layer index, material) of a probe whose layer is a solid; else InputError."""
+    from .deck import layer_x_extents
+
+    probe = next(p for p in problem.probes if p.name == probe_name)
+    layer = probe.layer
+    if layer is None:
+        extents = layer_x_extents(problem)
+        for i, ext in enumerate(extents):
+            if ext is not None and ext[0] <= probe.x <= ext[1]:
+                layer = i
+                break
+    if layer is None:
+        raise InputError(f"{where}: cannot tell which layer probe '{probe_name}' is in")
+    material = problem.material_of(layer)
+    if material.model != "solid":
+        raise InputError(f"{where}: spall_strength needs a probe on a solid; probe "
+                         f"'{probe_name}' is on layer {layer} ({material.model})")
+    return layer, material
+
+
+def riemann_states(problem):
+    """``((left material, left state), (right material, right state))`` of a Riemann deck
+    (two layers with uniform states), None for any other deck."""
+    from .deck import is_riemann_deck, riemann_layers
+
+    if not is_riemann_deck(problem):
+        return None
+    return riemann_layers(problem)
+
+
+# --------------------------------------------------------------------------------------
+# sweep metrics
+# --------------------------------------------------------------------------------------
+
+
+def compute_metrics(ds, problem, metrics: Iterable[str], *, run_time: float = math.nan
+                    ) -> dict[str, float]:
+    """The named metrics of one run (``ds``: its output, ``problem``: its resolved deck).
+
+    Probe metrics are named ``KIND:PROBE``. ``run_time`` is the run's wall time (s),
+    reported by the metric of that name. ``spall_depth`` re-runs ``problem`` up to the
+    spall's onset step (a deterministic prefix of the same run) to read the node
+    positions at that moment.
+    """
+    out = {}
+    for name in metrics:
+        kind, _, probe = name.partition(":")
+        if kind not in METRICS:
+            raise InputError(f"unknown metric '{kind}'{_suggest(kind, METRICS)}")
+        value = _METRIC_FUNCTIONS[kind](ds, problem, probe or None, run_time)
+        out[name] = float(value)
+    return out
+
+
+def _m_spall_onset_time(ds, problem, probe, run_time):
+    return first_opening(ds, SPALL)[0]
+
+
+def _m_first_cavitation_time(ds, problem, probe, run_time):
+    return first_opening(ds, CAVITATION)[0]
+
+
+def _m_spall_depth(ds, problem, probe, run_time):
+    t_onset, nodes = first_opening(ds, SPALL)
+    if not math.isfinite(t_onset):
+        return math.nan
+    from .simulation import Simulation
+
+    t_step = np.asarray(ds["t_step"].values)
+    steps = int(np.searchsorted(t_step, t_onset)) + 1  # the onset step, counted from 1
+    layer = np.asarray(ds["layer"].values)
+    spalled = layer[nodes[0]]  # node i sits between cells i - 1 and i (same layer here)
+    nodes = nodes[layer[nodes] == spalled]
+    top = int(np.flatnonzero(layer == spalled)[-1]) + 1  # the layer's right end node
+    prefix = Simulation(problem).run(None, progress=False, max_steps=steps)
+    try:
+        xm = np.asarray(prefix["x_minus"].values[-1])
+        xp = np.asarray(prefix["x_plus"].values[-1])
+    finally:
+        prefix.close()
+    centre = 0.5 * (xm[nodes] + xp[nodes])
+    return float(np.mean(xm[top] - centre))
+
+
+def _step_max(name):
+    def metric(ds, problem, probe, run_time):
+        if name not in ds or ds.sizes.get("step", 0) == 0:
+            return 0.0
+        return float(np.nanmax(ds[name].values))
+    return metric
+
+
+def _probe_series(ds, probe, var):
+    name = f"probe_{probe}_{var}"
+    if name not in ds:
+        raise InputError(f"the run has no probe '{probe}' (no variable {name})")
+    return np.asarray(ds[name].values, dtype=float)
+
+
+def _m_peak_pressure(ds, problem, probe, run_time):
+    p = _probe_series(ds, probe, "p")
+    return float(np.nanmax(p)) if np.isfinite(p).any() else math.nan
+
+
+def _m_peak_velocity(ds, problem, probe, run_time):
+    u = _probe_series(ds, probe, "u")
+    if not np.isfinite(u).any():
+        return math.nan
+    return float(u[np.nanargmax(np.abs(u))])
+
+
+def _m_free_surface_pullback(ds, problem, probe, run_time):
+    return velocity_pullback(_probe_series(ds, probe, "u"))
+
+
+def _m_spall_strength(ds, problem, probe, run_time):
+    _, material = probe_solid(problem, probe, f"spall_strength:{probe}")
+    c_l = math.sqrt((material.m + 4.0 * material.G / 3.0) / material.rho_a)
+    return 0.5 * material.rho_a * c_l * _m_free_surface_pullback(ds, problem, probe, run_time)
+
+
+def _m_run_time(ds, problem, probe, run_time):
+    return run_time
+
+
+def _m_step_count(ds, problem, probe, run_time):
+    return float(ds.sizes.get("step", 0))
+
+
+_METRIC_FUNCTIONS: dict[str, Callable] = {
+    "spall_onset_time": _m_spall_onset_time,
+    "spall_depth": _m_spall_depth,
+    "first_cavitation_time": _m_first_cavitation_time,
+    "max_scs": _step_max("scs"),
+    "max_scs_solid": _step_max("scs_solid"),
+    "max_scs_water": _step_max("scs_water"),
+    "peak_pressure": _m_peak_pressure,
+    "peak_velocity": _m_peak_velocity,
+    "free_surface_pullback": _m_free_surface_pullback,
+    "spall_strength": _m_spall_strength,
+    "run_time": _m_run_time,
+    "step_count": _m_step_count,
+}
+assert set(_METRIC_FUNCTIONS) == set(METRICS)
+
+
+def _suggest(word: str, candidates) -> str:
+    close = difflib.get_close_matches(str(word), [str(c) for c in candidates], n=1, cutoff=0.6)
+    return f"; did you mean '{close[0]}'?" if close else ""

@@ -1,0 +1,122 @@
+"""Plots of a result file: a run file (the figures of :func:`emuscl.plot.run_plots`) or a
+sweep result (:func:`emuscl.plot.plot_sweep`), told apart by the file itself
+(``emuscl plot FILE``)."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from pathlib import Path
+
+from ..analysis import frame_times, has_variable
+from ..errors import InputError
+from .coordinates import COORDINATES
+from .runs import _applicable, _ensure_dir, _write_kinds
+from .sweep import plot_sweep
+
+#: The variables without which a file is not a run file.
+RUN_VARIABLES = ("x", "rho", "u", "p", "x_minus", "x_plus", "layer", "phase")
+
+
+def open_result(path: str):
+    """A run file (:func:`emuscl.output.open_run`) or any other NetCDF file (a sweep
+    result), as an :class:`xarray.Dataset`; a missing or unreadable file is an InputError."""
+    from ..output import open_run
+
+    try:
+        return open_run(path)
+    except InputError as first:
+        if not os.path.isfile(path):
+            raise
+        try:  # e.g. a sweep result written through another NetCDF engine
+            import xarray as xr
+
+            return xr.open_dataset(path, decode_timedelta=False)
+        except Exception:
+            raise first from None
+
+
+def is_sweep_result(ds) -> bool:
+    """A sweep result has a ``status`` variable and no ``time`` dimension."""
+    return has_variable(ds, "status") and "time" not in ds.dims
+
+
+def plot_file(path, directory=None, *, kind=None, coordinate=None, resolve_deck=None
+              ) -> list[Path]:
+    """Draw the result file at ``path`` into ``directory``; returns the files written.
+
+    ``directory`` defaults to ``PATH_plots`` next to the file. A sweep result goes to
+    :func:`emuscl.plot.plot_sweep`. For a run file, ``kind`` (profiles, xt, scs, probes or
+    zones; default every kind that applies, as :func:`emuscl.plot.run_plots`) and
+    ``coordinate`` (x, r or None: automatic) choose the figures; ``resolve_deck(ds, path)``
+    returns the resolved deck stored in the file (or None), asked only for the profiles,
+    whose exact overlay it gives for a Riemann deck. A file that is neither, or a kind the
+    run has no data for (``probes`` without probes, ``xt`` with one frame), is an
+    InputError.
+    """
+    path = os.fspath(path)
+    directory = (Path(directory) if directory else
+                 Path(path).parent / (Path(path).stem + "_plots"))
+    ds = open_result(path)
+    try:
+        if is_sweep_result(ds):
+            return plot_sweep(ds, _ensure_dir(directory))
+        missing = [v for v in RUN_VARIABLES if not has_variable(ds, v)]
+        if missing or "time" not in ds.dims:
+            raise InputError(f"{path}: not an emuscl run file (missing "
+                             f"{', '.join(missing) or 'the time dimension'})")
+        if frame_times(ds).size == 0:
+            raise InputError(f"{path}: the run has no frames")
+        applicable = _applicable(ds)
+        if kind is None:
+            kinds = applicable
+        else:
+            if kind == "probes" and "probes" not in applicable:
+                raise InputError(f"{path}: --kind probes: the run has no probes")
+            if kind == "xt" and "xt" not in applicable:
+                raise InputError(f"{path}: --kind xt: the run has only one frame")
+            kinds = [kind]
+        if coordinate is not None and coordinate not in COORDINATES:
+            raise InputError(f"--coordinate must be x or r (got {coordinate!r})")
+        if coordinate == "r" and not (has_variable(ds, "r") and has_variable(ds, "dr")):
+            raise InputError(f"{path}: --coordinate r: the file has no r and dr")
+        problem = None
+        if resolve_deck is not None and "profiles" in kinds:
+            problem = resolve_deck(ds, path)
+        return _write_kinds(ds, problem, directory, kinds, coordinate)
+    finally:
+        ds.close()
+
+
+def _problem_from_ds(ds, path):
+    """The deck stored in the run file, resolved (None if it does not resolve)."""
+    text = ds.attrs.get("deck", "")
+    if not text:
+        return None
+    try:
+        from ..deck import parse_deck
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return parse_deck(str(text), f"{path}: deck attribute", Path(path).resolve().parent)
+    except Exception:
+        return None
+
+
+def plot_cli(args) -> int:
+    """``emuscl plot OUT.nc [--kind profiles|xt|scs|probes|zones] [--coordinate x|r]
+    [-o DIR]``; returns 0.
+
+    ``args``: the namespace of :mod:`emuscl.cli` (``result``, ``kind``, ``output``,
+    ``coordinate``). Draws through :func:`plot_file` (the deck stored in a run file gives
+    the exact overlay of a Riemann deck) and prints the file names, one a line.
+    """
+    path = getattr(args, "result", None) or getattr(args, "path", None)
+    if not path:
+        raise InputError("emuscl plot: no output file given")
+    files = plot_file(path, getattr(args, "output", None), kind=getattr(args, "kind", None),
+                      coordinate=getattr(args, "coordinate", None),
+                      resolve_deck=_problem_from_ds)
+    for f in files:
+        print(f)
+    return 0

@@ -1,0 +1,197 @@
+"""The standard plots of a run as PNG files (``emuscl run --plots DIR``), with the exact
+solution overlaid on the profiles of a Riemann deck."""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import (
+    events, frame_times, frame_values, interface_nodes, probe_names, riemann_states, variable,
+)
+from ..errors import InputError
+from .coordinates import _check_coordinate, _ref_density, auto_coordinate, r_nodes
+from .histories import probes, scs
+from .profiles import profiles
+from .riemann import exact_from_solution
+from .style import _pyplot, _title, save
+from .xt import xt_diagram
+from .zones import zones
+
+
+def _time_tag(t: float) -> str:
+    return f"{t:.3e}s"
+
+
+def exact_overlay(ds, problem):
+    """A function t -> (exact mapping or None, note) for a Riemann deck, else None.
+
+    The exact solution is drawn only when the frame at t = 0 holds the deck's two states
+    (a run with overridden states is not the deck's Riemann problem), and only while no
+    wave has reached a non-transmissive end of the domain.
+    """
+    if problem is None:
+        return None
+    try:
+        states = riemann_states(problem)
+        if states is None:
+            return None
+        (mat_l, state_l), (mat_r, state_r) = states
+        from ..riemann.solution import solve
+    except Exception as exc:  # the overlay is optional: report, never fail the plots
+        warnings.warn(f"exact overlay skipped: {exc}", RuntimeWarning, stacklevel=3)
+        return None
+    times = frame_times(ds)
+    layer = np.asarray(variable(ds, "layer"))
+    k0 = int(np.argmin(np.abs(times)))
+    if times.size == 0 or times[k0] != 0.0 or not np.any(layer == 0) or not np.any(layer == 1):
+        return None
+    # initial states of the run vs the deck
+    for lay, state in ((0, state_l), (1, state_r)):
+        sel = layer == lay
+        for key in ("rho", "u", "p"):
+            vals = frame_values(ds, key, k0)[sel]
+            ref = float(state[key])
+            scale = max(abs(float(state_l[key])), abs(float(state_r[key])))
+            if key == "u":
+                c = math.sqrt(max(abs(float(state_l["p"])) / float(state_l["rho"]),
+                                  abs(float(state_r["p"])) / float(state_r["rho"]), 0.0))
+                scale = max(scale, c)
+            tol = 1e-3 * scale + 1e-300
+            if np.any(np.abs(vals - ref) > tol):
+                return None
+    iface = interface_nodes(layer)
+    xm0 = frame_values(ds, "x_minus", k0).astype(float)
+    xp0 = frame_values(ds, "x_plus", k0).astype(float)
+    if iface.size != 1:
+        return None
+    x0 = float(xm0[iface[0]])
+    ext_l = x0 - float(xp0[0])
+    ext_r = float(xm0[-1]) - x0
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            sol = solve((mat_l, state_l), (mat_r, state_r))
+    except Exception as exc:
+        warnings.warn(f"exact overlay skipped: the Riemann solver failed: {exc}",
+                      RuntimeWarning, stacklevel=3)
+        return None
+    kinds = (problem.boundary_left.kind, problem.boundary_right.kind)
+    rho_ref = _ref_density(ds)
+    try:
+        r0 = float(r_nodes(ds)[0]) if rho_ref is not None else None
+    except ValueError:
+        r0 = None
+
+    def exact_at(t: float):
+        if t <= 0.0:
+            return None, ""
+        try:
+            need_l, need_r = sol.extents_for(t, margin=0.0)
+            reached = [side for side, need, have, kind in
+                       (("left", need_l, ext_l, kinds[0]), ("right", need_r, ext_r, kinds[1]))
+                       if kind != "transmissive" and need > have]
+            if reached:
+                return None, f"exact omitted: waves reached the {' and '.join(reached)} end"
+            return exact_from_solution(sol, t, x0, ext_l, ext_r, r0=r0, rho_ref=rho_ref), ""
+        except Exception as exc:  # pragma: no cover - defensive
+            return None, f"exact omitted: {' '.join(str(exc).split())}"
+
+    return exact_at
+
+
+def _ensure_dir(directory) -> Path:
+    directory = Path(directory)
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{directory}: cannot create the plot directory: "
+                         f"{exc.strerror or exc}") from None
+    return directory
+
+
+def _write(fig, path: Path, files: list) -> None:
+    plt = _pyplot()
+    try:
+        save(fig, path)
+    finally:
+        plt.close(fig)
+    files.append(path)
+
+
+def _applicable(ds) -> list[str]:
+    kinds = ["profiles"]
+    if frame_times(ds).size >= 2:
+        kinds.append("xt")
+    if events(ds)[0].size:
+        kinds += ["scs", "zones"]
+    if probe_names(ds):
+        kinds.append("probes")
+    return kinds
+
+
+def _write_kinds(ds, problem, directory, kinds, coordinate=None) -> list[Path]:
+    """Write ``kinds``; ``coordinate`` None picks it by :func:`auto_coordinate` and, when
+    that gives r, adds the last frame's profiles against x (``..._x.png``)."""
+    directory = _ensure_dir(directory)
+    auto = coordinate is None
+    coordinate = auto_coordinate(ds) if auto else _check_coordinate(coordinate)
+    files: list[Path] = []
+    if "profiles" in kinds:
+        exact_at = exact_overlay(ds, problem)
+        times = frame_times(ds)
+        tags = [_time_tag(float(t)) for t in times]
+        duplicate = len(set(tags)) != len(tags)
+        last = int(np.argmax(times)) if times.size else -1
+        for k, t in enumerate(times):
+            exact, note = (None, "") if exact_at is None else exact_at(float(t))
+            heading = _title(ds)
+            if note:
+                heading = f"{heading}; {note}" if heading else note
+            stem = f"profiles_t{tags[k]}" + (f"_{k:04d}" if duplicate else "")
+            fig = profiles(ds, k, exact=exact, title=heading, coordinate=coordinate)
+            _write(fig, directory / f"{stem}.png", files)
+            if auto and coordinate == "r" and k == last:
+                fig = profiles(ds, k, exact=exact, title=heading, coordinate="x")
+                _write(fig, directory / f"{stem}_x.png", files)
+    if "xt" in kinds:
+        _write(xt_diagram(ds, coordinate=coordinate), directory / "xt.png", files)
+    if "scs" in kinds:
+        _write(scs(ds), directory / "scs.png", files)
+    if "zones" in kinds:
+        _write(zones(ds, coordinate=coordinate), directory / "zones.png", files)
+    if "probes" in kinds:
+        _write(probes(ds), directory / "probes.png", files)
+    return files
+
+
+def run_plots(ds, problem, directory, *, coordinate=None) -> list[Path]:
+    """Write the standard plots of a run into ``directory``; returns the files written.
+
+    ``profiles_t<time>s.png`` per frame (time in s, scientific, e.g.
+    ``profiles_t5.070e-04s.png``; with the exact solution overlaid when ``problem`` is a
+    Riemann deck), ``xt.png`` (pressure in the x-t plane; at least two frames),
+    ``scs.png`` and ``zones.png`` if a vacuum ever opened, ``probes.png`` if the run has
+    probes. ``ds`` is the run Dataset (or the path of a run file); ``problem`` the
+    :class:`emuscl.deck.Problem` (or None: no exact overlay).
+
+    The horizontal coordinate of the profiles, ``xt.png`` and ``zones.png``
+    (``coordinate``: ``"x"``, ``"r"`` or None) is by default chosen automatically
+    (:func:`auto_coordinate`): the mass coordinate r when the x span of the last frame
+    (all nodes, vacuums included) exceeds 4 times the x span of the first frame --
+    material expanding into a vacuum boundary, e.g. detonation products flying out tens
+    of metres while the plate and water of interest stay within a few, would squeeze the
+    interesting part against one edge -- and x otherwise. When r is chosen so, the last
+    frame's profiles are *also* written against x, as ``profiles_t<time>s_x.png``. An
+    explicit ``coordinate`` is used for every plot, without the extra file.
+    """
+    if isinstance(ds, (str, os.PathLike)):
+        from ..output import open_run
+
+        with open_run(ds) as opened:
+            return run_plots(opened, problem, directory, coordinate=coordinate)
+    return _write_kinds(ds, problem, directory, _applicable(ds), coordinate)
