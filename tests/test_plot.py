@@ -1,4 +1,4 @@
-"""emuscl.plot: every figure on small runs, run_plots' files, plot_cli's errors."""
+"""emuscl.plot: every figure on small runs, run_plots' and plot_file's files and errors."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from emuscl import plot
+from emuscl import analysis, plot
 from emuscl.errors import InputError, InputWarning
 from emuscl.output import open_run
 
@@ -252,11 +252,11 @@ def test_xt_diagram_dense_history(steel_ds, tmp_path):
 
 
 def test_scs_and_events(steel_ds, tmp_path):
-    intervals = plot.vacuum_intervals(steel_ds)
+    intervals = analysis.vacuum_intervals(steel_ds)
     assert intervals and intervals[0][0] == 25  # the interface node opens
-    kinds = plot.node_kinds(steel_ds)
-    assert kinds[25] == plot.INTERFACE and kinds[10] == plot.SPALL
-    assert kinds[0] == kinds[-1] == plot.BOUNDARY
+    kinds = analysis.node_kinds(steel_ds)
+    assert kinds[25] == analysis.INTERFACE and kinds[10] == analysis.SPALL
+    assert kinds[0] == kinds[-1] == analysis.BOUNDARY
     fig = plot.scs(steel_ds)
     a = fig.axes[0]
     assert a.get_xlabel() == "t (µs)" and a.get_ylabel() in ("SCS (m)", "SCS (mm)")
@@ -276,7 +276,20 @@ def test_zones(steel_ds, tmp_path):
     fig = plot.zones(steel_ds)
     a = fig.axes[0]
     assert a.get_xlabel() == "x (m)" and a.get_ylabel() == "t (µs)"
-    assert len(a.collections) >= 1  # the open-interval segments
+    # one segment per open interval, along its node's x_minus from opening to closing
+    from matplotlib.collections import LineCollection
+
+    intervals = analysis.vacuum_intervals(steel_ds)
+    assert [node for node, *_ in intervals] == [25]  # the interface node only
+    segs = [s for c in a.collections if isinstance(c, LineCollection) for s in c.get_segments()]
+    assert len(segs) == len(intervals)
+    times = steel_ds["time"].values
+    for seg, (node, t0, t1, _) in zip(segs, intervals):
+        assert seg[0, 1] == pytest.approx(t0 / 1e-6) and seg[-1, 1] == pytest.approx(t1 / 1e-6)
+        x_node = np.interp(seg[:, 1] * 1e-6, times, steel_ds["x_minus"].values[:, node])
+        assert seg[:, 0] == pytest.approx(x_node)
+    labels = [t.get_text() for t in a.get_legend().get_texts()]
+    assert labels == ["layer interface: 1 opening", "material interface"]
     _check_figure(fig, tmp_path / "zones.png")
 
 
@@ -306,7 +319,7 @@ def test_run_plots_sod(sod, sod_ds, tmp_path):
 def test_exact_overlay_for_riemann_decks(sod, sod_ds, steel, steel_ds):
     from emuscl.deck import load_deck
 
-    exact_at = plot._exact_overlay(sod_ds, load_deck(sod[0]))
+    exact_at = plot.exact_overlay(sod_ds, load_deck(sod[0]))
     exact, note = exact_at(0.2)
     assert note == "" and set(exact) == {"x", "rho", "u", "p", "r"}
     # r: the mass coordinate of the samples; the whole mass stays between the ends
@@ -321,7 +334,7 @@ def test_exact_overlay_for_riemann_decks(sod, sod_ds, steel, steel_ds):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", InputWarning)
         problem = load_deck(steel[0])
-    exact, _ = plot._exact_overlay(steel_ds, problem)(4.0e-4)
+    exact, _ = plot.exact_overlay(steel_ds, problem)(4.0e-4)
     assert np.isnan(exact["p"]).sum() == 1  # the vacuum row
     # the vacuum has no mass: both of its borders (and the gap row) at the interface's r
     gap = int(np.flatnonzero(np.isnan(exact["p"]))[0])
@@ -348,29 +361,24 @@ def test_exact_riemann_profiles(tmp_path):
     assert path.read_bytes()[:8] == PNG_MAGIC
 
 
-def _args(result, kind=None, output=None):
-    return argparse.Namespace(command="plot", result=str(result), kind=kind, output=output)
-
-
-def test_plot_cli_missing_file(tmp_path):
+def test_plot_file_missing_file(tmp_path):
     with pytest.raises(InputError, match="no such output file"):
-        plot.plot_cli(_args(tmp_path / "nothing.nc"))
+        plot.plot_file(tmp_path / "nothing.nc")
     bad = tmp_path / "bad.nc"
     bad.write_text("not netcdf")
     with pytest.raises(InputError) as info:
-        plot.plot_cli(_args(bad))
+        plot.plot_file(bad)
     assert "\n" not in str(info.value)
 
 
-def test_plot_cli_default_directory_and_kinds(sod, steel, capsys):
-    assert plot.plot_cli(_args(sod[1])) == 0
+def test_plot_file_default_directory_and_kinds(sod, steel):
+    files = plot.plot_file(sod[1])
     directory = sod[1].parent / "sod_plots"
-    printed = capsys.readouterr().out.split()
-    assert printed and all(Path(p).parent == directory and Path(p).is_file() for p in printed)
-    assert plot.plot_cli(_args(steel[1], kind="zones", output=str(steel[1].parent / "z"))) == 0
-    assert capsys.readouterr().out.split() == [str(steel[1].parent / "z" / "zones.png")]
+    assert files and all(f.parent == directory and f.is_file() for f in files)
+    assert plot.plot_file(steel[1], steel[1].parent / "z", kind="zones") == [
+        steel[1].parent / "z" / "zones.png"]
     with pytest.raises(InputError, match="no probes"):
-        plot.plot_cli(_args(steel[1], kind="probes"))
+        plot.plot_file(steel[1], kind="probes")
 
 
 def test_plot_through_the_cli(sod, tmp_path, capsys):
@@ -382,25 +390,17 @@ def test_plot_through_the_cli(sod, tmp_path, capsys):
     assert "no such output file" in capsys.readouterr().err
 
 
-def test_plot_cli_sweep_result(tmp_path, monkeypatch):
-    """A sweep result (a status variable, no time dimension) goes to emuscl.sweep."""
+def test_plot_file_sweep_result(tmp_path):
+    """A sweep result (a status variable, no time dimension) is drawn as a sweep."""
     import xarray as xr
 
-    import emuscl.sweep
-
     path = tmp_path / "sweep.nc"
-    xr.Dataset({"status": ("case", np.array(["ok", "failed"])),
-                "max_scs": ("case", np.array([1e-3, np.nan]))}).to_netcdf(path,
-                                                                          engine="h5netcdf")
-    calls = []
-
-    def fake_plot_sweep(ds, directory):
-        calls.append((sorted(ds.data_vars), Path(directory)))
-        return [Path(directory) / "max_scs.png"]
-
-    monkeypatch.setattr(emuscl.sweep, "plot_sweep", fake_plot_sweep)
-    assert plot.plot_cli(_args(path)) == 0
-    assert calls and calls[0][0] == ["max_scs", "status"]
+    xr.Dataset({"status": ("case", np.array(["ok", "failed", "ok"])),
+                "max_scs": ("case", np.array([1e-3, np.nan, 2e-3]))}).to_netcdf(
+        path, engine="h5netcdf")
+    files = plot.plot_file(path, tmp_path / "plots")
+    assert files == [tmp_path / "plots" / "sweep_max_scs.png"]
+    assert files[0].read_bytes()[:8] == PNG_MAGIC
 
 
 # --------------------------------------------------------------------------------------
@@ -419,7 +419,7 @@ def test_r_nodes(explosion_ds, steel_ds):
     assert nodes[0] == pytest.approx(r[0] - 0.5 * dr[0]) and nodes[0] == pytest.approx(0.0)
     assert np.diff(nodes) == pytest.approx(dr)
     assert nodes[-1] == pytest.approx(2726.125)
-    interfaces = plot._interface_nodes(explosion_ds["layer"].values)
+    interfaces = analysis.interface_nodes(explosion_ds["layer"].values)
     assert nodes[interfaces] == pytest.approx([160.0, 1720.0, 2720.0])
     # steel problem I, rho_ref = 1: r is the areal mass
     assert plot.r_nodes(steel_ds)[-1] == pytest.approx(5.0 * (8046.8309 + 7755.74), rel=1e-3)
@@ -481,7 +481,7 @@ def test_profiles_r_exact(steel, steel_ds, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", InputWarning)
         problem = load_deck(steel[0])
-    exact, _ = plot._exact_overlay(steel_ds, problem)(4.0e-4)
+    exact, _ = plot.exact_overlay(steel_ds, problem)(4.0e-4)
     k = int(np.argmin(np.abs(steel_ds["time"].values - 4.0e-4)))
     fig = plot.profiles(steel_ds, k, exact=exact, coordinate="r")
     assert any(ln.get_label() == "exact" for ln in fig.axes[0].get_lines())
@@ -558,7 +558,7 @@ def test_zones_r(explosion_ds, tmp_path):
 
     nodes = {round(v, 6) for v in plot.r_nodes(explosion_ds)}
     segs = [s for c in a.collections if isinstance(c, LineCollection) for s in c.get_segments()]
-    assert len(segs) == len(plot.vacuum_intervals(explosion_ds))
+    assert len(segs) == len(analysis.vacuum_intervals(explosion_ds))
     for seg in segs:  # a node keeps its r: every opening is a vertical stripe
         assert np.ptp(seg[:, 0]) == 0.0 and round(float(seg[0, 0]), 6) in nodes
     labels = [t.get_text() for t in a.get_legend().get_texts()]
@@ -580,7 +580,7 @@ def test_zone_styles_distinct_in_greyscale():
         return 0.299 * r + 0.587 * g + 0.114 * b
 
     levels = sorted(grey(plot.ZONE_STYLES[k]["color"])
-                    for k in (plot.SPALL, plot.CAVITATION, plot.INTERFACE))
+                    for k in (analysis.SPALL, analysis.CAVITATION, analysis.INTERFACE))
     assert min(np.diff(levels)) > 0.15
 
 

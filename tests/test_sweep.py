@@ -20,7 +20,7 @@ import xarray as xr
 
 pytest.importorskip("distributed")
 
-from emuscl import cli, sweep as sw  # noqa: E402
+from emuscl import analysis, cli, plot, sweep as sw  # noqa: E402
 from emuscl.deck import load_deck  # noqa: E402
 from emuscl.errors import BAD_INPUT, InputError  # noqa: E402
 from emuscl.simulation import Simulation  # noqa: E402
@@ -133,7 +133,7 @@ def test_grid_sweep_equals_serial_runs(decks, reference):
             overrides = {"layers[0].state.u": float(velocity), "layers[1].x[1]": float(thickness)}
             problem = load_deck(decks / "plate.toml", overrides)
             run = Simulation(problem).run(None, progress=False)
-            serial = sw.compute_metrics(run, problem, problem_names)
+            serial = analysis.compute_metrics(run, problem, problem_names)
             case = ds.sel(velocity=velocity, thickness=thickness)
             for name in problem_names:
                 if name == "run_time":
@@ -147,14 +147,14 @@ def test_grid_sweep_equals_serial_runs(decks, reference):
 
 
 def test_sweep_file_on_disk_and_plots(decks, reference, tmp_path):
-    files = sw.plot_sweep(reference, tmp_path / "plots")
+    files = plot.plot_sweep(reference, tmp_path / "plots")
     assert {f.name for f in files} >= {"sweep_spall_depth.png",
                                       "sweep_peak_velocity_free_surface.png"}
     assert all(f.stat().st_size > 1000 for f in files)
     # a bare result (no attributes, written by something else) plots too
     bare = xr.Dataset({"status": ("case", np.array(["ok", "failed", "ok"])),
                        "max_scs": ("case", np.array([1e-3, np.nan, 2e-3]))})
-    assert [f.name for f in sw.plot_sweep(bare, tmp_path / "bare")] == ["sweep_max_scs.png"]
+    assert [f.name for f in plot.plot_sweep(bare, tmp_path / "bare")] == ["sweep_max_scs.png"]
 
 
 def test_failing_case_is_recorded_and_the_others_finish(decks, client, tmp_path):
@@ -382,11 +382,11 @@ def test_velocity_pullback_of_a_synthetic_history():
     rise = 400.0 / (1.0 + np.exp(-(t - 2.0) * 8.0))
     dip = 250.0 * np.exp(-((t - 5.0) / 0.6) ** 2)
     u = rise - dip + 3.0 * np.sin(40.0 * t) * (t > 2.5)  # wiggles below the tolerance
-    assert sw.velocity_pullback(u) == pytest.approx(u[(t > 2.5) & (t < 3.5)].max()
-                                                    - u[(t > 4) & (t < 6)].min(), rel=1e-9)
-    assert sw.velocity_pullback(-u) == sw.velocity_pullback(u)  # a surface moving left
-    assert math.isnan(sw.velocity_pullback(rise))  # no pull-back at all
-    assert math.isnan(sw.velocity_pullback(np.zeros(50)))
+    assert analysis.velocity_pullback(u) == pytest.approx(u[(t > 2.5) & (t < 3.5)].max()
+                                                          - u[(t > 4) & (t < 6)].min(), rel=1e-9)
+    assert analysis.velocity_pullback(-u) == analysis.velocity_pullback(u)  # a surface moving left
+    assert math.isnan(analysis.velocity_pullback(rise))  # no pull-back at all
+    assert math.isnan(analysis.velocity_pullback(np.zeros(50)))
 
 
 def _events_ds(phase, layer, events):
@@ -411,10 +411,10 @@ def test_first_openings_tell_spall_from_cavitation_and_interfaces():
               (3.0, 4, 1),   # inside the water: cavitation
               (3.5, 1, 1)]
     ds = _events_ds(phase, layer, events)
-    assert sw.compute_metrics(ds, None, ["spall_onset_time", "first_cavitation_time"]) == {
+    assert analysis.compute_metrics(ds, None, ["spall_onset_time", "first_cavitation_time"]) == {
         "spall_onset_time": 2.5, "first_cavitation_time": 3.0}
     none = _events_ds(phase, layer, events[:3])
-    values = sw.compute_metrics(none, None, ["spall_onset_time", "first_cavitation_time"])
+    values = analysis.compute_metrics(none, None, ["spall_onset_time", "first_cavitation_time"])
     assert all(math.isnan(v) for v in values.values())
 
 

@@ -1,0 +1,125 @@
+"""The one task of a sweep: run a case in the calling process and measure it.
+
+:func:`run_case` takes the deck *text*, the *contents* of the files the deck names (CSV
+tables), the case's overrides and the metric names, and returns a small dict (status,
+error, metrics, optionally the run file's bytes). Nothing in it refers to a path only the
+client can read, so it runs the same on every executor (:mod:`emuscl.sweep.executor`).
+A case that raises (a :class:`~emuscl.errors.NumericalFailure`, or any exception) comes
+back as ``status = "failed"`` with the message.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import socket
+import tempfile
+import time
+import tomllib
+import warnings
+from pathlib import Path
+from typing import Iterable
+
+from ..analysis import compute_metrics
+from ..errors import InputWarning
+from .spec import _file_references
+
+
+def run_case(deck_text: str, files: dict | str | os.PathLike, overrides: dict,
+             metrics: Iterable[str], *, source: str = "deck.toml",
+             keep_run: bool = False) -> dict:
+    """Run one case in this process and measure it: the single task of a sweep.
+
+    ``files`` is either ``{name as written in the deck: bytes}`` (the contents of the
+    tables the deck names; written to a private temporary directory, so the case needs no
+    shared file system) or a directory the deck's relative names resolve against.
+    ``metrics`` are metric names (``"peak_pressure:plate_top"``: each probe metric with its
+    probe). Returns ``{"status": "ok" | "failed", "error": str, "metrics": {name: float},
+    "run_file": bytes | None, "host": str, "pid": int, "task_time": float}`` (``task_time``:
+    the wall time of this call, s); every exception of the case is
+    caught and reported as ``"failed"`` (the metrics are then NaN); ``run_file`` holds the
+    run's NetCDF bytes with ``keep_run`` (also the partial file of a failed run).
+    """
+    from ..deck import parse_deck
+    from ..simulation import Simulation
+
+    start = time.perf_counter()
+    metrics = list(metrics)
+    result = {"status": "ok", "error": "", "metrics": {}, "run_file": None,
+              "host": socket.gethostname(), "pid": os.getpid(), "task_time": math.nan}
+    with tempfile.TemporaryDirectory(prefix="emuscl-case-") as tmp:
+        tmp = Path(tmp)
+        output = tmp / "run.nc"
+        try:
+            overrides = dict(overrides)
+            if isinstance(files, dict):
+                base_dir, moved = _materialize(files, tmp / "files")
+                if moved:
+                    overrides = _redirect(deck_text, overrides, moved)
+            else:
+                base_dir = Path(files)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", InputWarning)
+                problem = parse_deck(deck_text, source, base_dir, overrides)
+            sim = Simulation(problem)
+            wall = time.perf_counter()
+            ds = sim.run(output, progress=False)
+            run_time = time.perf_counter() - wall
+            try:
+                result["metrics"] = compute_metrics(ds, problem, metrics, run_time=run_time)
+            finally:
+                ds.close()
+        except Exception as exc:  # noqa: BLE001 - every failure of a case is data
+            result["status"] = "failed"
+            result["error"] = _one_line(exc)
+            result["metrics"] = {name: math.nan for name in metrics}
+        if keep_run and output.is_file():
+            result["run_file"] = output.read_bytes()
+    result["task_time"] = time.perf_counter() - start
+    return result
+
+
+def _materialize(files: dict, root: Path) -> tuple[Path, dict]:
+    """Write ``files`` under ``root``: (the deck's directory there, {absolute name: new}).
+
+    Relative names keep their layout (``../data/p.csv`` included: the deck directory is
+    placed deep enough); absolute names are written under ``root/abs`` and returned with
+    their new location, for the caller to redirect the deck paths that name them.
+    """
+    relative = {k: v for k, v in files.items() if not Path(k).is_absolute()}
+    depth = 0
+    for name in relative:
+        parts = Path(os.path.normpath(name)).parts
+        depth = max(depth, next((i for i, p in enumerate(parts) if p != ".."), len(parts)))
+    base_dir = root.joinpath(*(["d"] * depth)) if depth else root
+    base_dir.mkdir(parents=True, exist_ok=True)
+    for name, data in relative.items():
+        target = Path(os.path.normpath(base_dir / name))
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(data)
+    moved = {}
+    absolute = sorted(k for k in files if k not in relative)
+    for k, name in enumerate(absolute):
+        target = root / "abs" / str(k) / Path(name).name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(files[name])
+        moved[name] = str(target)
+    return base_dir, moved
+
+
+def _redirect(deck_text: str, overrides: dict, moved: dict) -> dict:
+    """``overrides`` with the deck's absolute file names replaced by their copies."""
+    out = dict(overrides)
+    for path, name in _file_references(tomllib.loads(deck_text)).items():
+        if name in moved and path not in out:
+            out[path] = moved[name]
+    for path, value in out.items():
+        if isinstance(value, str) and value in moved:
+            out[path] = moved[value]
+    return out
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    name = type(exc).__name__
+    return f"{name}: {text}" if text else name
