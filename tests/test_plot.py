@@ -266,6 +266,20 @@ def test_scs_and_events(steel_ds, tmp_path):
     _check_figure(fig, tmp_path / "scs.png")
 
 
+def test_node_kinds_split_the_scs_as_the_step_kernel(explosion_ds):
+    """analysis.node_kinds and the SCS split of the step diagnostics are one rule: the
+    open vacuum widths of the last frame, summed by node kind, are scs_solid, scs_water
+    and scs_interface of the last step."""
+    kinds = analysis.node_kinds(explosion_ds)
+    vac = explosion_ds["vacuum"].values[-1] != 0
+    width = explosion_ds["x_plus"].values[-1] - explosion_ds["x_minus"].values[-1]
+    assert {analysis.SPALL, analysis.CAVITATION, analysis.INTERFACE} <= set(kinds[vac])
+    for kind, name in ((analysis.SPALL, "scs_solid"), (analysis.CAVITATION, "scs_water"),
+                       (analysis.INTERFACE, "scs_interface")):
+        assert width[vac & (kinds == kind)].sum() == pytest.approx(
+            float(explosion_ds[name].values[-1]), rel=1e-12), name
+
+
 def test_scs_without_vacuum(sod_ds, tmp_path):
     fig = plot.scs(sod_ds)
     assert any(t.get_text() == "no vacuum opened" for t in fig.axes[0].texts)

@@ -23,7 +23,7 @@ from .scheme.nodekinds import BOUNDARY, CAVITATION, INTERFACE, OTHER, SPALL, cla
 __all__ = [
     "BOUNDARY", "SPALL", "CAVITATION", "INTERFACE", "OTHER", "OPENING", "METRICS",
     "PULLBACK_TOLERANCE", "variable", "has_variable", "frame_times", "frame_values",
-    "events", "last_time", "interface_nodes", "probe_names", "node_kinds",
+    "events", "last_time", "interface_nodes", "probe_names", "node_kinds", "event_node_kinds",
     "vacuum_intervals", "first_opening", "first_openings", "velocity_pullback",
     "probe_solid", "riemann_states", "compute_metrics",
 ]
@@ -170,15 +170,25 @@ def vacuum_intervals(ds) -> list[tuple[int, float, float, bool]]:
     return out
 
 
+def event_node_kinds(ds) -> np.ndarray:
+    """The kind (:func:`node_kinds`) of every event's node, in event order; BOUNDARY for a
+    node outside the grid."""
+    _, node, _ = _event_columns(ds)
+    if node.size == 0:
+        return node
+    kinds = node_kinds(ds)
+    inside = (node >= 0) & (node < kinds.size)
+    return np.where(inside, kinds[np.clip(node, 0, kinds.size - 1)], BOUNDARY).astype(int)
+
+
 def _opening_kinds(ds):
-    """(t, node, node kind) of the openings in the event list, in event order."""
+    """(t, node, node kind) of the openings at nodes of the grid, in event order."""
     t, node, kind = _event_columns(ds)
     if t.size == 0:
         return t, node, node
-    kinds = node_kinds(ds)
-    opening = (kind == OPENING) & (node >= 0) & (node < kinds.size)
-    t, node = t[opening], node[opening]
-    return t, node, kinds[node].astype(int)
+    n_nodes = np.asarray(variable(ds, "layer")).size + 1
+    opening = (kind == OPENING) & (node >= 0) & (node < n_nodes)
+    return t[opening], node[opening], event_node_kinds(ds)[opening]
 
 
 def first_openings(ds) -> dict[int, float]:

@@ -11,6 +11,7 @@ from ..analysis import (
 from .coordinates import _check_coordinate, _check_xlim, _coordinate_label, r_nodes
 from .style import _label, _new_figure, _scale, _title, plot_style
 
+#: Legend names of the node kinds.
 _KIND_NAMES = {
     SPALL: "spall (solid)",
     CAVITATION: "cavitation (water)",
