@@ -1,0 +1,164 @@
+"""The verification report's figures (``emuscl verify``).
+
+Riemann profiles over the exact solution, log-log panels of L1 errors against N, and the
+paper's Section 6.2 and 6.3 figures (profiles, x-t diagram, SCS(t), spall and cavitation
+zones). Every function draws with the run figures of :mod:`emuscl.plot`, writes one PNG
+into ``directory`` (re-encoded with an adaptive palette) and returns its file name. The
+data come in as arguments: this module knows nothing of the verification suite.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import (PROFILE_WIDTH, exact_from_solution, plot_style, profiles, save, scs, xt_diagram,
+               zones)
+
+#: Colours of the adaptive palette of a saved PNG (about 3x smaller for these line plots).
+PALETTE_COLORS = 128
+#: Reference slopes drawn on a convergence panel by default: N^-1 and N^-2.
+SMOOTH_SLOPES = (1.0, 2.0)
+
+
+def _compact_png(path: Path, colors: int = PALETTE_COLORS) -> None:
+    """Re-encode a PNG with an adaptive palette of ``colors`` colours."""
+    try:
+        from PIL import Image
+    except ImportError:  # pragma: no cover - Pillow comes with matplotlib
+        return
+    try:
+        with Image.open(path) as img:
+            small = img.convert("RGB").quantize(colors=colors, method=Image.Quantize.MEDIANCUT)
+        small.save(path, optimize=True)
+    except Exception:  # pragma: no cover - a failed recompression keeps the original
+        pass
+
+
+def _save_figure(fig, directory: Path, name: str) -> str:
+    """Write ``fig`` as ``directory / name``, close it and compact the PNG; returns name."""
+    with plot_style() as plt:
+        try:
+            save(fig, directory / name)
+        finally:
+            plt.close(fig)
+    _compact_png(directory / name)
+    return name
+
+
+_X_UNITS = {"m": 1.0, "mm": 1e-3, "µm": 1e-6, "nm": 1e-9}
+
+
+def _limit_x(fig, lo: float, hi: float) -> None:
+    """Set the x range (in m) of every axes of ``fig`` whose x axis reads ``x (unit)``
+    (shared axes follow), and fit each y range to the data drawn inside it."""
+    factor = None
+    for ax in fig.axes:
+        label = ax.get_xlabel()
+        if label.startswith("x (") and label.endswith(")"):
+            factor = _X_UNITS.get(label[3:-1])
+            if factor:
+                ax.set_xlim(lo / factor, hi / factor)
+    if not factor:
+        return
+    a, b = lo / factor, hi / factor
+    for ax in fig.axes:
+        ys = []
+        for line in ax.get_lines():
+            if line.get_transform() != ax.transData:  # axvline & co.
+                continue
+            x = np.asarray(line.get_xdata(), dtype=float)
+            y = np.asarray(line.get_ydata(), dtype=float)
+            if x.shape != y.shape:
+                continue
+            keep = (x >= a) & (x <= b) & np.isfinite(y)
+            ys.append(y[keep])
+        ys = np.concatenate(ys) if ys else np.zeros(0)
+        if ys.size:
+            y0, y1 = float(ys.min()), float(ys.max())
+            pad = 0.06 * (y1 - y0) if y1 > y0 else max(abs(y0) * 0.05, 1e-12)
+            ax.set_ylim(y0 - pad, y1 + pad)
+
+
+def riemann_figure(ds, solution, t: float, left_x, right_x, directory: Path, name: str,
+                   title: str) -> str:
+    """Profiles of the run ``ds`` at its last frame over the exact Riemann ``solution`` at
+    ``t``; ``left_x`` and ``right_x`` are the two layers' (x0, x1) in m."""
+    (x_l0, x_l1), (x_r0, x_r1) = left_x, right_x
+    exact = exact_from_solution(solution, t, x_l1, x_l1 - x_l0, x_r1 - x_r0)
+    fig = profiles(ds, exact=exact, title=title)
+    return _save_figure(fig, directory, name)
+
+
+def convergence_figure(panels, directory: Path, name: str, title: str, ylabel: str,
+                       slopes=SMOOTH_SLOPES) -> str:
+    """Log-log L1 error against N, one panel per problem, order 1 and 2 (and reference
+    slopes). ``panels``: list of (label, n_cells, {order: errors})."""
+    with plot_style() as plt:
+        n = len(panels)
+        cols = 3 if n > 4 else n
+        rows = (n + cols - 1) // cols
+        fig, axes = plt.subplots(rows, cols, figsize=(PROFILE_WIDTH, 0.6 + 1.9 * rows),
+                                 layout="constrained", squeeze=False)
+        styles = {1: dict(color="0.45", ls="--", marker="s", mfc="white"),
+                  2: dict(color="black", ls="-", marker="o", mfc="black")}
+        for k, ax in enumerate(axes.ravel()):
+            if k >= n:
+                ax.set_visible(False)
+                continue
+            label, ns, errors = panels[k]
+            ns = np.asarray(ns, dtype=float)
+            for order, errs in errors.items():
+                ax.loglog(ns, errs, ms=3.5, lw=1.1, label=f"order {order}", **styles[order])
+            top = max(max(e) for e in errors.values())
+            for s in slopes:
+                ref = top * (ns / ns[0]) ** (-s)
+                ax.loglog(ns, ref, color="0.7", lw=0.8, ls=":")
+                ax.annotate(f"N^-{s:g}", (ns[-1], ref[-1]), fontsize=6.5, color="0.45",
+                            xytext=(2, 0), textcoords="offset points", va="center")
+            ax.set_title(label, fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.set_xticks(ns, [str(int(v)) for v in ns])
+            ax.xaxis.set_minor_locator(plt.NullLocator())
+            ax.yaxis.set_major_locator(plt.LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(plt.FuncFormatter(lambda v, _pos: f"{v:.2g}"))
+            ax.yaxis.set_minor_formatter(plt.NullFormatter())
+            if k % cols == 0:
+                ax.set_ylabel(ylabel, fontsize=8)
+            if k >= n - cols:
+                ax.set_xlabel("N (cells)", fontsize=8)
+        axes.ravel()[0].legend(loc="lower left", fontsize=6.5)
+        fig.suptitle(title)
+    return _save_figure(fig, directory, name)
+
+
+def profiles_figure(ds, time: float, directory: Path, name: str, title: str,
+                    x_range=None) -> str:
+    """Profiles of ``ds`` at the frame nearest ``time``; ``x_range`` = (lo, hi) in m cuts
+    the x axes (see :func:`_limit_x`)."""
+    fig = profiles(ds, time=time, title=title)
+    if x_range is not None:
+        _limit_x(fig, *x_range)
+    return _save_figure(fig, directory, name)
+
+
+def xt_figure(ds, variable: str, directory: Path, name: str, x_range=None) -> str:
+    """``variable`` of ``ds`` coloured in the x-t plane."""
+    fig = xt_diagram(ds, variable)
+    if x_range is not None:
+        _limit_x(fig, *x_range)
+    return _save_figure(fig, directory, name)
+
+
+def scs_figure(ds, directory: Path, name: str) -> str:
+    """SCS(t), the sum of the vacuum widths, of ``ds``."""
+    return _save_figure(scs(ds), directory, name)
+
+
+def zones_figure(ds, directory: Path, name: str, x_range=None) -> str:
+    """The spall and cavitation zones of ``ds`` in the x-t plane."""
+    fig = zones(ds)
+    if x_range is not None:
+        _limit_x(fig, *x_range)
+    return _save_figure(fig, directory, name)
