@@ -82,9 +82,24 @@ def test_report_directory_is_cleaned_of_its_own_old_figures(tmp_path):
     (tmp_path / "old.png").write_bytes(b"x")
     (tmp_path / "mine.png").write_bytes(b"x")
     (tmp_path / verify.REPORT_NAME).write_text(verify.REPORT_HEADING + "\n\n![a](old.png)\n")
-    verify._prepare_directory(tmp_path)
+    verify.prepare_directory(tmp_path)
     assert not (tmp_path / "old.png").exists()
     assert (tmp_path / "mine.png").exists()  # not named by the old report: kept
+
+
+def test_the_example_decks_are_found_in_the_source_tree(monkeypatch, tmp_path):
+    monkeypatch.delenv("EMUSCL_EXAMPLES", raising=False)
+    monkeypatch.chdir(tmp_path)  # not through ./examples
+    assert verify.examples_dir().resolve() == EXAMPLES.resolve()
+
+
+def test_importing_the_verification_draws_nothing():
+    """matplotlib is imported by emuscl.plot only, when a figure is drawn."""
+    code = "import sys, emuscl.verify; print('matplotlib' in sys.modules)"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "False"
 
 
 # ---------------------------------------------------------------- the fast error path
