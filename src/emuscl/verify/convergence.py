@@ -193,8 +193,6 @@ def _riemann_body(sec: Section) -> None:
     lines.append(extra)
 
 
-# ------------------------------------------------------------------ 2. smooth simple waves
-
 _SMOOTH_LABELS = {"gas": "ideal gas (γ = 1.4, isentrope)", "water": "water (Tait)",
                   "solid": "steel (elastic branch)"}
 

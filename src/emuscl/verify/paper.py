@@ -88,9 +88,6 @@ def section_62(examples: Path, directory: Path | None, figures: bool = True,
     return sec
 
 
-# ------------------------------------------------------------------ 5. Section 6.3
-
-
 def _openings(ds):
     """The run's vacuum events ``(t, node, spall, cavitation)``: the event times and
     nodes, and masks of the openings at a node inside the steel plate (spall) and inside
@@ -118,8 +115,8 @@ def section_63(examples: Path, directory: Path | None, figures: bool = True,
     sim = Simulation(run)
     ds = sim.run(None, progress=False)
     t, node, spall, cav = _openings(ds)
-    first_plate, last_plate = sim.setup.layer_nodes[1]
-    water_first, water_last = sim.setup.layer_nodes[2]
+    first_plate, last_plate = sim.setup.layer_nodes[_PLATE_LAYER]
+    water_first, water_last = sim.setup.layer_nodes[_WATER_LAYER]
     sec.add(check(name, "the plate spalls", int(spall.sum()), ">=", 1,
                   expectation="≥ 1 vacuum opening inside the steel"))
     sec.add(check(name, "water cavitates", int(cav.sum()), ">=", 1,
