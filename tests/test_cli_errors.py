@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import types
 
 import pytest
 
@@ -120,57 +119,54 @@ def test_usage_error_in_a_subprocess():
 
 
 # --------------------------------------------------------------------------------------
-# Dispatch to other modules (exercised with stand-in modules)
+# Dispatch to the subcommand modules (exercised with stand-ins)
 # --------------------------------------------------------------------------------------
 
 
 @pytest.fixture
-def fake_module(monkeypatch):
-    """Register a stand-in module for 'run' whose run_cli does ``behaviour``."""
+def fake_run(monkeypatch):
+    """Replace ``emuscl run``'s main by ``behaviour``."""
 
     def install(behaviour):
-        module = types.ModuleType("emuscl_fake_run")
-        module.run_cli = behaviour
-        monkeypatch.setitem(sys.modules, "emuscl_fake_run", module)
-        monkeypatch.setitem(cli.DISPATCH, "run", ("emuscl_fake_run", "run_cli"))
+        monkeypatch.setattr(cli.run, "main", behaviour)
 
     return install
 
 
-def test_dispatch_passes_args_and_exit_code(fake_module):
+def test_dispatch_passes_args_and_exit_code(fake_run):
     seen = {}
 
-    def run_cli(args):
+    def main(args):
         seen.update(vars(args))
         return 0
 
-    fake_module(run_cli)
+    fake_run(main)
     assert cli.main(["run", "d.toml", "-o", "o.nc", "--order", "1", "--refine", "2",
                      "--cfl", "0.5", "--quiet"]) == OK
     assert seen["deck"] == "d.toml" and seen["output"] == "o.nc"
     assert (seen["order"], seen["refine"], seen["cfl"], seen["quiet"]) == (1, 2, 0.5, True)
 
 
-def test_numerical_failure_exits_3(fake_module, capsys):
-    def run_cli(args):
+def test_numerical_failure_exits_3(fake_run, capsys):
+    def main(args):
         raise NumericalFailure("t = 1e-5 s, cell 12: non-finite pressure", {"V": 1.0})
 
-    fake_module(run_cli)
+    fake_run(main)
     assert cli.main(["run", "d.toml"]) == NUMERICAL
     err = capsys.readouterr().err
     assert "non-finite pressure" in err and "Traceback" not in err
 
 
-def test_keyboard_interrupt_exits_130(fake_module):
-    def run_cli(args):
+def test_keyboard_interrupt_exits_130(fake_run):
+    def main(args):
         raise KeyboardInterrupt
 
-    fake_module(run_cli)
+    fake_run(main)
     assert cli.main(["run", "d.toml"]) == INTERRUPTED
 
 
 def test_absent_module_is_reported(monkeypatch, capsys):
-    monkeypatch.setitem(cli.DISPATCH, "verify", ("emuscl._no_such_module", "verify_cli"))
+    monkeypatch.setattr(cli.verify, "LIBRARY", "emuscl._no_such_module")
     assert cli.main(["verify"]) == BAD_INPUT
     err = capsys.readouterr().err.strip()
     assert err.startswith("emuscl: 'verify' is not available in this build")
@@ -179,7 +175,7 @@ def test_absent_module_is_reported(monkeypatch, capsys):
 def test_import_errors_of_real_bugs_are_not_masked(monkeypatch, tmp_path):
     (tmp_path / "emuscl_buggy.py").write_text("import no_such_dependency_xyz\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.setitem(cli.DISPATCH, "plot", ("emuscl_buggy", "plot_cli"))
+    monkeypatch.setattr(cli.plot, "LIBRARY", "emuscl_buggy")
     with pytest.raises(ModuleNotFoundError):
         cli.main(["plot", "out.nc"])
 
@@ -196,7 +192,7 @@ def test_is_absent():
 
 
 def test_sweep_without_dask(monkeypatch, capsys):
-    monkeypatch.setattr(cli, "_dask_available", lambda: False)
+    monkeypatch.setattr(cli, "_extra_available", lambda names: False)
     assert cli.main(["sweep", "s.toml"]) == BAD_INPUT
     err = capsys.readouterr().err.strip()
     assert err == "emuscl sweep needs the 'sweep' extra: pip install 'emuscl[sweep]'"

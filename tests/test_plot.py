@@ -1,4 +1,4 @@
-"""emuscl.plot: every figure on small runs, run_plots' files, plot_cli's errors."""
+"""emuscl.plot: every figure on small runs, run_plots' files, emuscl plot's errors."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from emuscl import plot
+from emuscl.cli import plot as plot_command
 from emuscl.errors import InputError, InputWarning
 from emuscl.output import open_run
 
@@ -349,28 +350,29 @@ def test_exact_riemann_profiles(tmp_path):
 
 
 def _args(result, kind=None, output=None):
-    return argparse.Namespace(command="plot", result=str(result), kind=kind, output=output)
+    return argparse.Namespace(command="plot", result=str(result), kind=kind, output=output,
+                              coordinate=None)
 
 
 def test_plot_cli_missing_file(tmp_path):
     with pytest.raises(InputError, match="no such output file"):
-        plot.plot_cli(_args(tmp_path / "nothing.nc"))
+        plot_command.main(_args(tmp_path / "nothing.nc"))
     bad = tmp_path / "bad.nc"
     bad.write_text("not netcdf")
     with pytest.raises(InputError) as info:
-        plot.plot_cli(_args(bad))
+        plot_command.main(_args(bad))
     assert "\n" not in str(info.value)
 
 
 def test_plot_cli_default_directory_and_kinds(sod, steel, capsys):
-    assert plot.plot_cli(_args(sod[1])) == 0
+    assert plot_command.main(_args(sod[1])) == 0
     directory = sod[1].parent / "sod_plots"
     printed = capsys.readouterr().out.split()
     assert printed and all(Path(p).parent == directory and Path(p).is_file() for p in printed)
-    assert plot.plot_cli(_args(steel[1], kind="zones", output=str(steel[1].parent / "z"))) == 0
+    assert plot_command.main(_args(steel[1], kind="zones", output=str(steel[1].parent / "z"))) == 0
     assert capsys.readouterr().out.split() == [str(steel[1].parent / "z" / "zones.png")]
     with pytest.raises(InputError, match="no probes"):
-        plot.plot_cli(_args(steel[1], kind="probes"))
+        plot_command.main(_args(steel[1], kind="probes"))
 
 
 def test_plot_through_the_cli(sod, tmp_path, capsys):
@@ -399,7 +401,7 @@ def test_plot_cli_sweep_result(tmp_path, monkeypatch):
         return [Path(directory) / "max_scs.png"]
 
     monkeypatch.setattr(emuscl.sweep, "plot_sweep", fake_plot_sweep)
-    assert plot.plot_cli(_args(path)) == 0
+    assert plot_command.main(_args(path)) == 0
     assert calls and calls[0][0] == ["max_scs", "status"]
 
 

@@ -169,9 +169,3 @@ def test_time_without_plot_is_an_error(capsys):
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1
 
-
-def test_riemann_cli_accepts_word_list(capsys):
-    from emuscl.riemann.solution import riemann_cli
-
-    assert riemann_cli([str(EXAMPLES / "riemann_III.toml"), "--json"]) == 0
-    assert list(json.loads(capsys.readouterr().out)) == DESIGN_KEYS

@@ -15,7 +15,7 @@ variables) and returns :class:`matplotlib.figure.Figure` objects:
 * :func:`probes` -- probe histories u, p, x against t.
 * :func:`zones` -- the spall/cavitation map in the x-t plane (Fig. 10e) from the events.
 * :func:`run_plots` -- all of the above that apply, written as PNG files
-  (``emuscl run --plots DIR``); :func:`plot_cli` -- ``emuscl plot OUT.nc``.
+  (``emuscl run --plots DIR``).
 
 :func:`profiles`, :func:`xt_diagram` and :func:`zones` take ``coordinate="x"`` (position)
 or ``"r"``: the paper's mass coordinate ``r = (1 / rho_ref) * integral of rho dx`` (the
@@ -34,7 +34,7 @@ styles / markers that stay distinct when printed in grey.
 The Agg backend is selected inside the functions (``matplotlib.use("Agg")`` before the
 first import of pyplot), so importing :mod:`emuscl.plot` costs nothing and plotting works
 without a display; a process that imported pyplot already (a notebook) keeps its backend.
-Figures are created through pyplot; :func:`run_plots` and :func:`plot_cli` close theirs,
+Figures are created through pyplot; :func:`run_plots` closes its own,
 callers of the figure functions close the figures they get (``plt.close(fig)``).
 
 Node and cell conventions (see :mod:`emuscl.output`): node ``i`` sits between cells
@@ -68,7 +68,6 @@ __all__ = [
     "probes",
     "zones",
     "run_plots",
-    "plot_cli",
     "exact_riemann_profiles",
     "exact_from_solution",
     "vacuum_intervals",
@@ -1087,7 +1086,7 @@ def zones(ds, *, title=None, coordinate="x", xlim=None):
 
 
 # --------------------------------------------------------------------------------------
-# run_plots, the exact overlay, plot_cli
+# run_plots, the exact overlay
 # --------------------------------------------------------------------------------------
 
 
@@ -1265,105 +1264,3 @@ def run_plots(ds, problem, directory, *, coordinate=None) -> list[Path]:
             return run_plots(opened, problem, directory, coordinate=coordinate)
     return _write_kinds(ds, problem, directory, _applicable(ds), coordinate)
 
-
-def _problem_from_ds(ds, path):
-    """The deck stored in the run file, resolved (None if it does not resolve)."""
-    text = ds.attrs.get("deck", "")
-    if not text:
-        return None
-    try:
-        from .deck import parse_deck
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return parse_deck(str(text), f"{path}: deck attribute", Path(path).resolve().parent)
-    except Exception:
-        return None
-
-
-_RUN_VARIABLES = ("x", "rho", "u", "p", "x_minus", "x_plus", "layer", "phase")
-
-
-def _open_result(path: str):
-    from .output import open_run
-
-    try:
-        return open_run(path)
-    except InputError as first:
-        if not os.path.isfile(path):
-            raise
-        try:  # e.g. a sweep result written through another NetCDF engine
-            import xarray as xr
-
-            return xr.open_dataset(path, decode_timedelta=False)
-        except Exception:
-            raise first from None
-
-
-def _sweep_plots(ds, directory) -> list:
-    try:
-        from . import sweep as sweep_module
-    except ImportError as exc:
-        detail = "" if (exc.name or "").startswith("emuscl") else f" (import failed: {exc})"
-        raise InputError(f"sweep plots need emuscl.sweep{detail}") from None
-    plot_sweep = getattr(sweep_module, "plot_sweep", None)
-    if plot_sweep is None:
-        raise InputError("sweep plots need emuscl.sweep (emuscl.sweep.plot_sweep is missing)")
-    result = plot_sweep(ds, _ensure_dir(directory))
-    return list(result) if result is not None else []
-
-
-def plot_cli(args) -> int:
-    """``emuscl plot OUT.nc [--kind profiles|xt|scs|probes|zones] [--coordinate x|r]
-    [-o DIR]``; returns 0.
-
-    ``args``: the namespace of :mod:`emuscl.cli` (``result``, ``kind``, ``output``,
-    ``coordinate``). The plots go to DIR (default: ``OUT_plots`` next to OUT.nc); without
-    ``--kind`` every kind that applies is written (as :func:`run_plots`; the deck stored
-    in the file gives the exact overlay of a Riemann deck). ``--coordinate`` (default
-    automatic, as :func:`run_plots`) sets the horizontal coordinate of the profiles, the
-    x-t diagram and the zones map: x or the mass coordinate r. The file names are
-    printed, one a line. A sweep
-    result (a ``status`` variable, no ``time`` dimension) goes to
-    ``emuscl.sweep.plot_sweep``. A missing or unreadable file, or a kind the run has no
-    data for (``probes`` without probes, ``xt`` with one frame), is an InputError.
-    """
-    path = getattr(args, "result", None) or getattr(args, "path", None)
-    if not path:
-        raise InputError("emuscl plot: no output file given")
-    path = os.fspath(path)
-    kind = getattr(args, "kind", None)
-    output = getattr(args, "output", None)
-    directory = Path(output) if output else Path(path).parent / (Path(path).stem + "_plots")
-    ds = _open_result(path)
-    try:
-        if _has(ds, "status") and "time" not in ds.dims:
-            files = _sweep_plots(ds, directory)
-        else:
-            missing = [v for v in _RUN_VARIABLES if not _has(ds, v)]
-            if missing or "time" not in ds.dims:
-                raise InputError(f"{path}: not an emuscl run file (missing "
-                                 f"{', '.join(missing) or 'the time dimension'})")
-            if _times(ds).size == 0:
-                raise InputError(f"{path}: the run has no frames")
-            applicable = _applicable(ds)
-            if kind is None:
-                kinds = applicable
-            else:
-                if kind == "probes" and "probes" not in applicable:
-                    raise InputError(f"{path}: --kind probes: the run has no probes")
-                if kind == "xt" and "xt" not in applicable:
-                    raise InputError(f"{path}: --kind xt: the run has only one frame")
-                kinds = [kind]
-            coordinate = getattr(args, "coordinate", None)
-            if coordinate is not None and coordinate not in COORDINATES:
-                raise InputError(f"--coordinate must be x or r (got {coordinate!r})")
-            if coordinate == "r" and not (_has(ds, "r") and _has(ds, "dr")):
-                raise InputError(f"{path}: --coordinate r: the file has no r and dr")
-            problem = _problem_from_ds(ds, path) if "profiles" in kinds else None
-            files = _write_kinds(ds, problem, directory, kinds, coordinate)
-    finally:
-        ds.close()
-    for f in files:
-        print(f)
-    return 0

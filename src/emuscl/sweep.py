@@ -100,7 +100,6 @@ __all__ = [
     "plot_sweep",
     "run_case",
     "run_sweep",
-    "sweep_cli",
 ]
 
 #: name -> (units, long name, needs a probe)
@@ -1192,38 +1191,8 @@ def _version() -> str:
 
 
 # --------------------------------------------------------------------------------------
-# CLI and plots
+# plots
 # --------------------------------------------------------------------------------------
-
-
-def sweep_cli(args) -> int:
-    """``emuscl sweep SWEEP.toml [--workers N | --scheduler ADDRESS] [-o DIR]
-    [--keep-runs DIR]``: run the sweep, print a summary; returns 0.
-
-    ``DIR`` defaults to the sweep file's name without ``.toml`` in the current directory.
-    Failed cases do not change the exit code (they are results: see ``status``/``error``);
-    a bad sweep file is exit 2, an interrupt 130 (``sweep.nc`` is written either way).
-    """
-    source = args.sweep
-    sweep = load_sweep(source)
-    output = Path(args.output) if getattr(args, "output", None) else Path(Path(source).stem)
-    keep = getattr(args, "keep_runs", None)
-    workers = getattr(args, "workers", None)
-    scheduler = getattr(args, "scheduler", None)
-    wall = time.perf_counter()
-    ds = run_sweep(sweep, output, workers=workers, scheduler=scheduler, keep_runs=keep)
-    status = np.asarray(ds["status"].values).ravel()
-    counts = {s: int(np.sum(status == s)) for s in ("ok", "failed", "skipped")}
-    print(f"{output / 'sweep.nc'}: {status.size} cases ({counts['ok']} ok, "
-          f"{counts['failed']} failed, {counts['skipped']} skipped) in "
-          f"{time.perf_counter() - wall:.1f} s")
-    if counts["failed"]:
-        error = np.asarray(ds["error"].values).ravel()
-        for case in sweep.cases:
-            if status[case.index] == "failed":
-                print(f"  case {case.index} ({case.label()}): {error[case.index]}",
-                      file=sys.stderr)
-    return 0
 
 
 def plot_sweep(ds, directory) -> list[Path]:

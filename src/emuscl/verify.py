@@ -12,7 +12,7 @@ Two families of exact solutions are used:
   quadrature of the initial data) are compared with exact cell averages.
 
 On top of these norms sits the verification suite (:func:`run_suite`, ``emuscl verify
-[--quick] [-o DIR]`` through :func:`verify_cli`): every Riemann problem of
+[--quick] [-o DIR]`` through :mod:`emuscl.cli.verify`): every Riemann problem of
 :data:`RIEMANN_CASES` at three or more resolutions and both orders, the smooth-wave order
 study, conservation audits, and the paper's Sections 6.2 and 6.3, each judged by
 :func:`check` against a stated expectation; :func:`write_report` writes ``report.md``
@@ -1438,26 +1438,3 @@ def _section_markdown(sec: Section, level: int, prefix: str = "") -> list[str]:
         out.append("")
     return out
 
-
-def verify_cli(args) -> int:
-    """``emuscl verify [--quick] [-o DIR]``: run the suite, write DIR/report.md (default
-    ``verification_report/``) with its figures, print a summary; 0 if every check
-    passed, 1 otherwise."""
-    import sys
-
-    quick = bool(getattr(args, "quick", False))
-    directory = Path(getattr(args, "output", None) or "verification_report")
-
-    def log(text):
-        print(f"emuscl verify: {text}", flush=True)
-
-    result = run_suite(directory, quick=quick, log=log)
-    path = write_report(result)
-    checks = result.checks
-    failed = [c for c in checks if not c.passed]
-    for c in failed:
-        print(f"FAIL  {c.section}: {c.name}: expected {c.expectation}, measured {c.measured}",
-              file=sys.stderr)
-    print(f"emuscl verify: {len(checks) - len(failed)} of {len(checks)} checks passed in "
-          f"{result.seconds:.0f} s; report: {path}")
-    return exit_code(checks)

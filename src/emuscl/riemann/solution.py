@@ -15,25 +15,21 @@ self-similar solution in the mass coordinate or in x.
 [('left', 'rarefaction'), ('right', 'shock')]
 
 Units are SI; wave speeds are Lagrangian (kg m^-2 s^-1, signed: negative moves left).
-``riemann_cli`` implements ``emuscl riemann DECK.toml [--json] [--plot FILE.png --time T]``.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 
 from .. import materials as mats
-from ..errors import InputError, InputWarning, NumericalFailure
+from ..errors import InputWarning, NumericalFailure
 
-__all__ = ["RiemannSolution", "solve", "riemann_cli", "WAVE_KINDS", "YIELD_MARGIN"]
+__all__ = ["RiemannSolution", "solve", "WAVE_KINDS", "YIELD_MARGIN"]
 
 #: Relative margin beyond |tau| = Y/2 within which a solid state is put on the yield line
 #: (the same rule as the deck, DESIGN.md).
@@ -520,99 +516,3 @@ def _wave_entries(side: str, waves: tuple, delta_2: float, wc) -> list[dict]:
     # left to right in the x-t plane: the left side's fastest wave first
     return out if side == "left" else out[::-1]
 
-
-# --------------------------------------------------------------------------------------
-# emuscl riemann
-# --------------------------------------------------------------------------------------
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # argparse API: raise instead of exiting
-        raise InputError(f"emuscl riemann: {message}")
-
-
-def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="emuscl riemann", description="exact solution of a two-layer deck")
-    p.add_argument("deck", metavar="DECK.toml")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--plot", metavar="FILE.png")
-    p.add_argument("--time", type=float, metavar="T")
-    return p
-
-
-def _material_name(problem, material) -> str:
-    for name, record in getattr(problem, "materials", {}).items():
-        if record is material:
-            return name
-    return getattr(material, "model", "?")
-
-
-def riemann_cli(args) -> int:
-    """``emuscl riemann DECK.toml [--json] [--plot FILE.png --time T]``; returns 0.
-
-    ``args`` is the argparse namespace of :mod:`emuscl.cli` (attributes ``deck``,
-    ``json``, ``plot``, ``time``) or a list of command-line words. Bad input raises
-    :class:`~emuscl.errors.InputError`. ``--time`` defaults to the deck's ``run.t_end``.
-    """
-    if isinstance(args, Sequence) and not isinstance(args, str):
-        args = _parser().parse_args(list(args))
-    from ..deck import layer_x_extents, load_deck, riemann_layers
-
-    deck_path = str(args.deck)
-    plot_path = getattr(args, "plot", None)
-    t_plot = getattr(args, "time", None)
-    if t_plot is not None and not (math.isfinite(t_plot) and t_plot >= 0.0):
-        raise InputError(f"emuscl riemann: --time: must be a finite time >= 0 s (got {t_plot!r})")
-    if plot_path is None and t_plot is not None:
-        raise InputError("emuscl riemann: --time: only meaningful with --plot FILE.png")
-    if plot_path is not None:
-        from pathlib import Path
-
-        folder = Path(plot_path).expanduser().resolve().parent
-        if not folder.is_dir():
-            raise InputError(f"{plot_path}: --plot: no such directory: {folder}")
-    problem = load_deck(deck_path)
-    (mat_l, state_l), (mat_r, state_r) = riemann_layers(problem)
-    try:
-        with warnings.catch_warnings():
-            # the deck has already put states on the yield line and warned
-            warnings.simplefilter("ignore", InputWarning)
-            solution = solve((mat_l, state_l), (mat_r, state_r))
-    except ValueError as exc:
-        raise InputError(f"{deck_path}: layers: {exc}") from None
-
-    if getattr(args, "json", False):
-        sys.stdout.write(json.dumps(solution.to_json_dict()) + "\n")
-    else:
-        names = (_material_name(problem, mat_l), _material_name(problem, mat_r))
-        title = getattr(problem, "title", "")
-        if title:
-            sys.stdout.write(f"{title}\n")
-        sys.stdout.write(solution.summary(names) + "\n")
-    if plot_path is not None:
-        if t_plot is None:
-            t_plot = float(problem.t_end)
-        extents = layer_x_extents(problem)
-        x0 = 0.0
-        ext_l = ext_r = None
-        if extents[0] is not None and extents[1] is not None:
-            x0 = float(extents[0][1])
-            ext_l = float(extents[0][1] - extents[0][0])
-            ext_r = float(extents[1][1] - extents[1][0])
-        title = getattr(problem, "title", "") or deck_path
-        _plot(solution, t_plot, plot_path, title, x0, ext_l, ext_r)
-        if not getattr(args, "json", False):
-            sys.stdout.write(f"plot: {plot_path} (t = {t_plot:g} s)\n")
-    return 0
-
-
-def _plot(solution: RiemannSolution, t: float, path: str, title: str, x0: float,
-          extent_left: float | None, extent_right: float | None) -> None:
-    """Draw rho, u, p against x at time t into ``path`` (:mod:`emuscl.plot` draws)."""
-    from ..plot import exact_riemann_profiles
-
-    try:
-        exact_riemann_profiles(solution, t, path, title=title, x0=x0, extent_left=extent_left,
-                               extent_right=extent_right)
-    except OSError as exc:
-        raise InputError(f"{path}: cannot write the plot: {exc.strerror or exc}") from None

@@ -1,0 +1,136 @@
+"""The ``emuscl`` command.
+
+::
+
+    emuscl run DECK.toml [-o OUT.nc] [--order 1|2] [--refine K] [--cfl C] [--plots DIR]
+               [--quiet] [--checkpoint-every N] [--resume]
+    emuscl riemann DECK.toml [--json] [--plot FILE.png --time T]
+    emuscl plot OUT.nc [--kind profiles|xt|scs|probes|zones] [-o DIR]
+    emuscl verify [--quick] [-o DIR]
+    emuscl sweep SWEEP.toml [--workers N | --scheduler ADDRESS] [-o DIR]
+    emuscl materials
+    emuscl deck --schema | --check DECK.toml
+
+Exit codes (:mod:`emuscl.errors`): 0 success; 2 bad input (one line on stderr naming the
+file and the field, no traceback); 3 numerical failure; 130 interrupted.
+
+Each subcommand is a module of this package with ``add_parser(subparsers)`` and
+``main(args) -> int``; it imports the library only inside ``main``, so building the
+parser stays cheap. Before ``main`` runs, the library module the subcommand names
+(its ``LIBRARY``) is imported: a build without it, or without the optional dependencies
+the subcommand names (``EXTRA_MODULES``), is reported in one line. Every subcommand's
+output option is ``args.output``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import os
+import sys
+import warnings
+
+from .. import errors
+from ..errors import InputError, InputWarning, NumericalFailure
+from . import deck, materials, plot, riemann, run, sweep, verify
+from .common import Parser, package_version
+
+#: subcommand -> its module, in the order of ``emuscl --help``
+COMMANDS = {"run": run, "riemann": riemann, "plot": plot, "verify": verify, "sweep": sweep,
+            "materials": materials, "deck": deck}
+
+
+def build_parser() -> Parser:
+    parser = Parser(
+        prog="emuscl",
+        description=(
+            "One-dimensional waves in layered solid-water-gas systems with spall and "
+            "cavitation: the Lagrangian E-MUSCL scheme of Tang & Sotiropoulos (1999)."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"emuscl {package_version()}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for module in COMMANDS.values():
+        module.add_parser(subparsers)
+    return parser
+
+
+class _Unavailable(Exception):
+    pass
+
+
+def _is_absent(exc: ModuleNotFoundError, module: str) -> bool:
+    """True when ``exc`` says ``module`` itself (or an emuscl parent of it) is missing."""
+    name = exc.name or ""
+    return bool(name) and name != "emuscl" and (module == name or module.startswith(name + "."))
+
+
+def _extra_available(names) -> bool:
+    return all(importlib.util.find_spec(name) is not None for name in names)
+
+
+def _import_library(command: str, module) -> None:
+    """Import the library module of ``command``; a missing one is a one-line error."""
+    extra = getattr(module, "EXTRA_MODULES", ())
+    if extra and not _extra_available(extra):
+        raise InputError(module.EXTRA_MESSAGE)
+    library = module.LIBRARY
+    try:
+        importlib.import_module(library)
+    except ModuleNotFoundError as exc:
+        if _is_absent(exc, library):
+            raise _Unavailable(f"emuscl: '{command}' is not available in this build "
+                               f"({library} is missing)") from None
+        if (exc.name or "").split(".")[0] in extra:
+            raise InputError(module.EXTRA_MESSAGE) from None
+        raise
+
+
+def _dispatch(command: str, args) -> int:
+    module = COMMANDS[command]
+    _import_library(command, module)
+    code = module.main(args)
+    return errors.OK if code is None else int(code)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None,
+                  _original=warnings.showwarning):
+    if issubclass(category, InputWarning):
+        print(f"emuscl: warning: {message}", file=sys.stderr)
+    else:
+        _original(message, category, filename, lineno, file, line)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``emuscl`` and ``python -m emuscl``; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help, --version, usage errors
+        return exc.code if isinstance(exc.code, int) else errors.BAD_INPUT
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        warnings.simplefilter("always", InputWarning)
+        try:
+            return _dispatch(args.command, args)
+        except InputError as exc:
+            print(str(exc), file=sys.stderr)
+            return errors.BAD_INPUT
+        except _Unavailable as exc:
+            print(str(exc), file=sys.stderr)
+            return errors.BAD_INPUT
+        except NumericalFailure as exc:
+            print(f"emuscl: numerical failure: {exc}", file=sys.stderr)
+            for key, value in exc.details.items():
+                if key != "riemann_deck":  # written to a replay file instead
+                    print(f"  {key}: {value}", file=sys.stderr)
+            return errors.NUMERICAL
+        except KeyboardInterrupt as exc:
+            print(f"emuscl: {exc}" if str(exc) else "emuscl: interrupted", file=sys.stderr)
+            return errors.INTERRUPTED
+        except BrokenPipeError:  # e.g. `emuscl deck --schema | head`
+            try:
+                sys.stdout = open(os.devnull, "w")
+            except OSError:  # pragma: no cover
+                pass
+            return errors.OK

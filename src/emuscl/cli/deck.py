@@ -1,0 +1,33 @@
+"""``emuscl deck --schema | --check DECK.toml``: the deck's JSON Schema, or a validation."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from .. import errors
+
+#: The library module the command runs (a build without it reports the command unavailable).
+LIBRARY = "emuscl.deck"
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("deck", help="deck schema / validation",
+                              description="Print the deck's JSON Schema, or validate a deck "
+                              "without running it.")
+    group = p.add_mutually_exclusive_group(required=True)
+    group.add_argument("--schema", action="store_true", help="print the deck's JSON Schema")
+    group.add_argument("--check", metavar="DECK.toml", help="validate a deck")
+
+
+def main(args) -> int:
+    """Print the schema, or ``DECK.toml: ok (N layers, M cells)`` for a valid deck."""
+    from ..deck import deck_json_schema, load_deck
+
+    if args.schema:
+        sys.stdout.write(json.dumps(deck_json_schema(), indent=2) + "\n")
+        return errors.OK
+    problem = load_deck(args.check)
+    n = len(problem.layers)
+    print(f"{args.check}: ok ({n} layer{'s' if n != 1 else ''}, {problem.total_cells} cells)")
+    return errors.OK

@@ -1,0 +1,77 @@
+"""``emuscl run DECK.toml``: run a deck, write the NetCDF file, optionally the plots.
+
+On a numerical failure at a node the two states are written as a two-layer deck next to
+the output (``OUT.failure.toml``) for ``emuscl riemann`` to replay.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .common import courant_number, positive_int
+
+#: The library module the command runs (a build without it reports the command unavailable).
+LIBRARY = "emuscl.simulation"
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("run", help="run a deck and write a NetCDF file",
+                              description="Run a deck; write the frames, histories and "
+                              "events to a NetCDF file.")
+    p.add_argument("deck", metavar="DECK.toml", help="the deck")
+    p.add_argument("-o", "--output", metavar="OUT.nc",
+                   help="output file (default: the deck's name with .nc, next to it)")
+    p.add_argument("--order", type=int, choices=(1, 2),
+                   help="2 = E-MUSCL, 1 = first-order Godunov (overrides run.order)")
+    p.add_argument("--refine", type=positive_int, default=1, metavar="K",
+                   help="multiply every layer's cell count by K")
+    p.add_argument("--cfl", type=courant_number, metavar="C",
+                   help="Courant number (overrides run.cfl)")
+    p.add_argument("--plots", metavar="DIR", help="also write the standard plots to DIR")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--checkpoint-every", type=positive_int, metavar="N",
+                   help="write a restart checkpoint every N steps")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from the last checkpoint of OUT.nc")
+
+
+def main(args) -> int:
+    """Run ``args.deck`` to its t_end; print a summary line unless ``--quiet``."""
+    from ..deck import load_deck
+    from ..errors import NumericalFailure
+    from ..simulation import CheckpointSchedule, Simulation
+
+    problem = load_deck(args.deck)
+    if args.refine:
+        problem = problem.with_refine(args.refine)
+    problem = problem.with_run(order=args.order, cfl=args.cfl)
+    schedule = None
+    if args.checkpoint_every:
+        schedule = CheckpointSchedule.parse(args.checkpoint_every)
+    output = Path(args.output) if args.output else Path(Path(args.deck).stem + ".nc")
+    if output.exists() and not args.resume:
+        output.unlink()
+    sim = Simulation(problem)
+    try:
+        ds = sim.run(output, progress=None if not args.quiet else False,
+                     checkpoint_every=schedule, resume=args.resume, handle_signals=True)
+    except NumericalFailure as failure:
+        replay = failure.details.get("riemann_deck") if failure.details else None
+        if replay:
+            path = output.with_suffix(".failure.toml")
+            path.write_text(replay)
+            raise NumericalFailure(f"{failure}; replay the node problem with: emuscl riemann {path}",
+                                   failure.details) from None
+        raise
+    if not args.quiet:
+        print(f"{output}: {sim.steps} steps to t = {sim.t:.6e} s in {sim.wall_time:.2f} s "
+              f"({sim.steps * sim.grid.n_cells / max(sim.wall_time, 1e-9) / 1e6:.2f} M cell-updates/s)")
+    if args.plots:
+        from ..plot import run_plots
+
+        files = run_plots(ds, problem, args.plots)
+        if not args.quiet:
+            for f in files:
+                print(f"  wrote {f}")
+    ds.close()
+    return 0

@@ -1,0 +1,65 @@
+"""``emuscl sweep SWEEP.toml [--workers N | --scheduler ADDRESS] [-o DIR] [--keep-runs DIR]``.
+
+Runs the sweep (:func:`emuscl.sweep.run_sweep`) into ``DIR/sweep.nc`` (DIR defaults to
+the sweep file's name without ``.toml``, in the current directory) and prints a summary.
+Failed cases do not change the exit code (they are results: see ``status`` and
+``error``); a bad sweep file is exit code 2, an interrupt 130 (``sweep.nc`` is written
+either way).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from .common import positive_int
+
+#: The library module the command runs (a build without it reports the command unavailable).
+LIBRARY = "emuscl.sweep"
+
+#: The modules of the optional 'sweep' extra, and what to say when they are missing.
+EXTRA_MODULES = ("dask", "distributed")
+EXTRA_MESSAGE = "emuscl sweep needs the 'sweep' extra: pip install 'emuscl[sweep]'"
+
+STATUSES = ("ok", "failed", "skipped")
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("sweep", help="parameter sweep on Dask",
+                              description="Run a deck over a grid (or zip) of parameter "
+                              "values on Dask; write DIR/sweep.nc.")
+    p.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=positive_int, metavar="N",
+                       help="local Dask workers (default: a LocalCluster's default)")
+    group.add_argument("--scheduler", metavar="ADDRESS",
+                       help="address of a running Dask scheduler")
+    p.add_argument("-o", "--output", metavar="DIR", help="directory for the results")
+    p.add_argument("--keep-runs", metavar="DIR",
+                   help="also keep each case's run file in DIR (case_NNNN.nc)")
+
+
+def main(args) -> int:
+    """Run the sweep; print the counts of ok, failed and skipped cases, and every failure."""
+    import numpy as np
+
+    from ..sweep import load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep)
+    output = Path(args.output) if args.output else Path(Path(args.sweep).stem)
+    wall = time.perf_counter()
+    ds = run_sweep(sweep, output, workers=args.workers, scheduler=args.scheduler,
+                   keep_runs=args.keep_runs)
+    status = np.asarray(ds["status"].values).ravel()
+    counts = {s: int(np.sum(status == s)) for s in STATUSES}
+    print(f"{output / 'sweep.nc'}: {status.size} cases ({counts['ok']} ok, "
+          f"{counts['failed']} failed, {counts['skipped']} skipped) in "
+          f"{time.perf_counter() - wall:.1f} s")
+    if counts["failed"]:
+        error = np.asarray(ds["error"].values).ravel()
+        for case in sweep.cases:
+            if status[case.index] == "failed":
+                print(f"  case {case.index} ({case.label()}): {error[case.index]}",
+                      file=sys.stderr)
+    return 0
