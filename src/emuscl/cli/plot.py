@@ -42,10 +42,10 @@ def main(args) -> int:
     run has no data for (``probes`` without probes, ``xt`` with one frame), is an
     :class:`~emuscl.errors.InputError`."""
     path = os.fspath(args.result)
-    directory = Path(args.output) if args.output else Path(path).parent / (Path(path).stem + "_plots")
+    directory = Path(args.output or Path(path).parent / (Path(path).stem + "_plots"))
     ds = _open_result(path)
     try:
-        if _has(ds, "status") and "time" not in ds.dims:
+        if "status" in ds.variables and "time" not in ds.dims:
             files = _sweep_plots(ds, directory)
         else:
             files = _run_plots(ds, path, directory, args.kind, args.coordinate)
@@ -56,14 +56,10 @@ def main(args) -> int:
     return 0
 
 
-def _has(ds, name: str) -> bool:
-    return name in ds.variables
-
-
 def _run_plots(ds, path: str, directory: Path, kind: str | None, coordinate: str | None) -> list:
     from ..plot import _applicable, _write_kinds
 
-    missing = [v for v in RUN_VARIABLES if not _has(ds, v)]
+    missing = [v for v in RUN_VARIABLES if v not in ds.variables]
     if missing or "time" not in ds.dims:
         raise InputError(f"{path}: not an emuscl run file (missing "
                          f"{', '.join(missing) or 'the time dimension'})")
@@ -78,7 +74,7 @@ def _run_plots(ds, path: str, directory: Path, kind: str | None, coordinate: str
         if kind == "xt" and "xt" not in applicable:
             raise InputError(f"{path}: --kind xt: the run has only one frame")
         kinds = [kind]
-    if coordinate == "r" and not (_has(ds, "r") and _has(ds, "dr")):
+    if coordinate == "r" and not ("r" in ds.variables and "dr" in ds.variables):
         raise InputError(f"{path}: --coordinate r: the file has no r and dr")
     problem = _problem_from_ds(ds, path) if "profiles" in kinds else None
     return _write_kinds(ds, problem, directory, kinds, coordinate)

@@ -60,12 +60,13 @@ def main(args) -> int:
         if replay:
             path = output.with_suffix(".failure.toml")
             path.write_text(replay)
-            raise NumericalFailure(f"{failure}; replay the node problem with: emuscl riemann {path}",
-                                   failure.details) from None
+            raise NumericalFailure(f"{failure}; replay the node problem with: emuscl riemann "
+                                   f"{path}", failure.details) from None
         raise
     if not args.quiet:
+        rate = sim.steps * sim.grid.n_cells / max(sim.wall_time, 1e-9)
         print(f"{output}: {sim.steps} steps to t = {sim.t:.6e} s in {sim.wall_time:.2f} s "
-              f"({sim.steps * sim.grid.n_cells / max(sim.wall_time, 1e-9) / 1e6:.2f} M cell-updates/s)")
+              f"({rate / 1e6:.2f} M cell-updates/s)")
     if args.plots:
         from ..plot import run_plots
 
