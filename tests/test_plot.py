@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import re
 import subprocess
 import sys
@@ -14,6 +13,7 @@ import numpy as np
 import pytest
 
 from emuscl import analysis, plot
+from emuscl.cli import plot as plot_command
 from emuscl.errors import InputError, InputWarning
 from emuscl.output import open_run
 
@@ -393,6 +393,32 @@ def test_plot_file_default_directory_and_kinds(sod, steel):
         steel[1].parent / "z" / "zones.png"]
     with pytest.raises(InputError, match="no probes"):
         plot.plot_file(steel[1], kind="probes")
+
+
+def _args(result, kind=None, output=None):
+    return argparse.Namespace(command="plot", result=str(result), kind=kind, output=output,
+                              coordinate=None)
+
+
+def test_plot_cli_missing_file(tmp_path):
+    with pytest.raises(InputError, match="no such output file"):
+        plot_command.main(_args(tmp_path / "nothing.nc"))
+    bad = tmp_path / "bad.nc"
+    bad.write_text("not netcdf")
+    with pytest.raises(InputError) as info:
+        plot_command.main(_args(bad))
+    assert "\n" not in str(info.value)
+
+
+def test_plot_cli_default_directory_and_kinds(sod, steel, capsys):
+    assert plot_command.main(_args(sod[1])) == 0
+    directory = sod[1].parent / "sod_plots"
+    printed = capsys.readouterr().out.split()
+    assert printed and all(Path(p).parent == directory and Path(p).is_file() for p in printed)
+    assert plot_command.main(_args(steel[1], kind="zones", output=str(steel[1].parent / "z"))) == 0
+    assert capsys.readouterr().out.split() == [str(steel[1].parent / "z" / "zones.png")]
+    with pytest.raises(InputError, match="no probes"):
+        plot_command.main(_args(steel[1], kind="probes"))
 
 
 def test_plot_through_the_cli(sod, tmp_path, capsys):

@@ -33,7 +33,7 @@ close the figures they get (``plt.close(fig)``).
 from __future__ import annotations
 
 from .coordinates import AUTO_R_RATIO, COORDINATES, VACUUM_R_WIDTH, auto_coordinate, r_nodes
-from .files import open_result, plot_cli, plot_file
+from .files import open_result, plot_file
 from .histories import probes, scs
 from .profiles import profiles
 from .riemann import exact_from_solution, exact_riemann_profiles, riemann_figure
@@ -47,7 +47,7 @@ __all__ = [
     "AUTO_R_RATIO", "COORDINATES", "DPI", "PANEL_HEIGHT", "PROFILE_WIDTH", "SERIES", "STYLE",
     "VACUUM_R_WIDTH", "ZONE_MARKERS_MAX", "ZONE_STYLES", "auto_coordinate",
     "exact_from_solution", "exact_overlay", "exact_riemann_profiles", "metric_variables",
-    "open_result", "plot_cli", "plot_file", "plot_style", "plot_sweep", "probes",
+    "open_result", "plot_file", "plot_style", "plot_sweep", "probes",
     "profiles", "r_nodes", "riemann_figure", "run_plots", "save", "scs", "xt_diagram",
     "zones",
 ]

@@ -5,7 +5,6 @@ sweep result (:func:`emuscl.plot.plot_sweep`), told apart by the file itself
 from __future__ import annotations
 
 import os
-import warnings
 from pathlib import Path
 
 from ..analysis import frame_times, has_variable
@@ -86,37 +85,3 @@ def plot_file(path, directory=None, *, kind=None, coordinate=None, resolve_deck=
         return _write_kinds(ds, problem, directory, kinds, coordinate)
     finally:
         ds.close()
-
-
-def _problem_from_ds(ds, path):
-    """The deck stored in the run file, resolved (None if it does not resolve)."""
-    text = ds.attrs.get("deck", "")
-    if not text:
-        return None
-    try:
-        from ..deck import parse_deck
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return parse_deck(str(text), f"{path}: deck attribute", Path(path).resolve().parent)
-    except Exception:
-        return None
-
-
-def plot_cli(args) -> int:
-    """``emuscl plot OUT.nc [--kind profiles|xt|scs|probes|zones] [--coordinate x|r]
-    [-o DIR]``; returns 0.
-
-    ``args``: the namespace of :mod:`emuscl.cli` (``result``, ``kind``, ``output``,
-    ``coordinate``). Draws through :func:`plot_file` (the deck stored in a run file gives
-    the exact overlay of a Riemann deck) and prints the file names, one a line.
-    """
-    path = getattr(args, "result", None) or getattr(args, "path", None)
-    if not path:
-        raise InputError("emuscl plot: no output file given")
-    files = plot_file(path, getattr(args, "output", None), kind=getattr(args, "kind", None),
-                      coordinate=getattr(args, "coordinate", None),
-                      resolve_deck=_problem_from_ds)
-    for f in files:
-        print(f)
-    return 0

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from ..analysis import METRICS, PULLBACK_TOLERANCE, compute_metrics, velocity_pullback
 from ..plot.sweep import plot_sweep
-from .executor import RETRIES, local_client, remote_client, run_sweep, sweep_cli
+from .executor import RETRIES, local_client, remote_client, run_sweep
 from .manifest import Manifest
 from .results import open_sweep, parameter_units, results_dataset, write_results
 from .spec import Case, Metric, Parameter, Sweep, case_key, load_sweep, parse_sweep
@@ -28,5 +28,5 @@ __all__ = [
     "METRICS", "PULLBACK_TOLERANCE", "RETRIES", "Case", "Manifest", "Metric", "Parameter",
     "Sweep", "case_key", "compute_metrics", "load_sweep", "local_client", "open_sweep",
     "parameter_units", "parse_sweep", "plot_sweep", "remote_client", "results_dataset",
-    "run_case", "run_sweep", "sweep_cli", "velocity_pullback", "write_results",
+    "run_case", "run_sweep", "velocity_pullback", "write_results",
 ]

@@ -27,17 +27,16 @@ import contextlib
 import math
 import os
 import sys
-import time
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, one_line
 from .manifest import Manifest
 from .results import results_dataset, write_results
 from .spec import Case, Sweep, load_sweep
-from .task import _one_line, run_case
+from .task import run_case
 
 #: Allowed worker deaths per case on the embedded cluster (and ``retries`` of a task).
 RETRIES = 2
@@ -78,7 +77,7 @@ def remote_client(address: str, timeout: float = 10.0):
     try:
         client = Client(address, timeout=f"{timeout}s")
     except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError(f"--scheduler {address}: cannot connect: {_one_line(exc)}") from None
+        raise InputError(f"--scheduler {address}: cannot connect: {one_line(exc, with_type=True)}") from None
     if not client.scheduler_info().get("workers"):
         print(f"emuscl sweep: the scheduler at {address} has no workers yet; the cases wait "
               "for them", file=sys.stderr)
@@ -175,7 +174,7 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result):
             try:
                 result = future.result()
             except Exception as exc:  # KilledWorker, a lost scheduler, ...
-                result = {"status": "failed", "error": _one_line(exc),
+                result = {"status": "failed", "error": one_line(exc, with_type=True),
                           "metrics": {n: math.nan for n in names}, "run_file": None}
                 transient = True
             future.release()
@@ -210,33 +209,3 @@ def _write_atomic(path: Path, data: bytes) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_bytes(data)
     os.replace(tmp, path)
-
-
-def sweep_cli(args) -> int:
-    """``emuscl sweep SWEEP.toml [--workers N | --scheduler ADDRESS] [-o DIR]
-    [--keep-runs DIR]``: run the sweep, print a summary; returns 0.
-
-    ``DIR`` defaults to the sweep file's name without ``.toml`` in the current directory.
-    Failed cases do not change the exit code (they are results: see ``status``/``error``);
-    a bad sweep file is exit 2, an interrupt 130 (``sweep.nc`` is written either way).
-    """
-    source = args.sweep
-    sweep = load_sweep(source)
-    output = Path(args.output) if getattr(args, "output", None) else Path(Path(source).stem)
-    keep = getattr(args, "keep_runs", None)
-    workers = getattr(args, "workers", None)
-    scheduler = getattr(args, "scheduler", None)
-    wall = time.perf_counter()
-    ds = run_sweep(sweep, output, workers=workers, scheduler=scheduler, keep_runs=keep)
-    status = np.asarray(ds["status"].values).ravel()
-    counts = {s: int(np.sum(status == s)) for s in ("ok", "failed", "skipped")}
-    print(f"{output / 'sweep.nc'}: {status.size} cases ({counts['ok']} ok, "
-          f"{counts['failed']} failed, {counts['skipped']} skipped) in "
-          f"{time.perf_counter() - wall:.1f} s")
-    if counts["failed"]:
-        error = np.asarray(ds["error"].values).ravel()
-        for case in sweep.cases:
-            if status[case.index] == "failed":
-                print(f"  case {case.index} ({case.label()}): {error[case.index]}",
-                      file=sys.stderr)
-    return 0

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import package_version
 from .spec import Sweep
 
 
@@ -72,7 +73,7 @@ def results_dataset(sweep: Sweep, records: dict[int, dict]):
         "metrics": json.dumps(sweep.metric_names),
         "parameters": json.dumps([{"name": p.name, "path": p.path, "spacing": p.spacing}
                                   for p in sweep.parameters]),
-        "emuscl_version": _version(),
+        "emuscl_version": package_version(),
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
@@ -149,12 +150,3 @@ def open_sweep(path: str | os.PathLike):
 
     with xr.open_dataset(path, engine="h5netcdf") as ds:
         return ds.load()
-
-
-def _version() -> str:
-    try:
-        from importlib.metadata import version
-
-        return version("emuscl")
-    except Exception:  # pragma: no cover
-        return "0+unknown"

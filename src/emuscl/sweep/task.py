@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Iterable
 
 from ..analysis import compute_metrics
-from ..errors import InputWarning
+from ..errors import InputWarning, one_line
 from .spec import _file_references
 
 
@@ -71,7 +71,7 @@ def run_case(deck_text: str, files: dict | str | os.PathLike, overrides: dict,
                 ds.close()
         except Exception as exc:  # noqa: BLE001 - every failure of a case is data
             result["status"] = "failed"
-            result["error"] = _one_line(exc)
+            result["error"] = one_line(exc, with_type=True)
             result["metrics"] = {name: math.nan for name in metrics}
         if keep_run and output.is_file():
             result["run_file"] = output.read_bytes()
@@ -117,9 +117,3 @@ def _redirect(deck_text: str, overrides: dict, moved: dict) -> dict:
         if isinstance(value, str) and value in moved:
             out[path] = moved[value]
     return out
-
-
-def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    name = type(exc).__name__
-    return f"{name}: {text}" if text else name

@@ -9,7 +9,7 @@ Two families of exact solutions are used:
   characteristics until it breaks (:mod:`.waves`).
 
 On top of these norms sits the verification suite (:func:`run_suite`, ``emuscl verify
-[--quick] [-o DIR]`` through :func:`verify_cli`): every Riemann problem of
+[--quick] [-o DIR]`` through :mod:`emuscl.cli.verify`): every Riemann problem of
 :data:`RIEMANN_CASES` at three or more resolutions and both orders, the smooth-wave order
 study, conservation audits, and the paper's Sections 6.2 and 6.3, each judged by
 :func:`check` against a stated expectation; :func:`write_report` writes ``report.md``
@@ -30,7 +30,7 @@ from .norms import observed_orders, riemann_errors, smooth_errors
 from .paper import section_62, section_63
 from .report import (FULL_REFINES, FULL_SMOOTH_N, QUICK_REFINES, QUICK_SMOOTH_N, REPORT_HEADING,
                      REPORT_NAME, SuiteResult, headline_table, prepare_directory, run_suite,
-                     verify_cli, write_report)
+                     write_report)
 from .waves import SMOOTH_CASES, SimpleWave, smooth_wave
 
 __all__ = [
@@ -39,5 +39,5 @@ __all__ = [
     "SimpleWave", "SuiteResult", "check", "conservation_audits", "examples_dir", "exit_code",
     "headline_table", "observed_orders", "prepare_directory", "riemann_errors",
     "riemann_study", "run_suite", "section_62", "section_63", "smooth_errors", "smooth_study",
-    "smooth_wave", "verify_cli", "write_report",
+    "smooth_wave", "write_report",
 ]

@@ -16,7 +16,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, package_version
 from .cases import RIEMANN_CASES, case_title, examples_dir
 from .checks import Check, Section, exit_code, format_value, markdown_table
 from .conservation import conservation_audits
@@ -52,15 +52,6 @@ FULL_REFINES = (1, 2, 4, 8)
 QUICK_REFINES = (1, 2, 4)
 FULL_SMOOTH_N = (100, 200, 400, 800)
 QUICK_SMOOTH_N = (100, 200, 400)
-
-
-def _version() -> str:
-    try:
-        from importlib.metadata import version
-
-        return version("emuscl")
-    except Exception:  # pragma: no cover - not installed
-        return "unknown"
 
 
 def prepare_directory(directory: Path) -> None:
@@ -193,7 +184,7 @@ def write_report(result: SuiteResult) -> Path:
         out.append(f"**Result: {len(failed)} of {len(checks)} checks FAILED.**")
     else:
         out.append(f"**Result: all {len(checks)} checks passed.**")
-    out += ["", f"Mode: {mode}. emuscl {_version()}, Python {platform.python_version()}, "
+    out += ["", f"Mode: {mode}. emuscl {package_version()}, Python {platform.pythonpackage_version()}, "
                 f"NumPy {np.__version__}, Numba {numba.__version__}; {now}; wall time "
                 f"{result.seconds:.0f} s ({os.cpu_count()} CPUs; the time includes Numba "
                 "compilation when its caches are cold).", ""]
@@ -281,27 +272,3 @@ def _section_markdown(sec: Section, level: int, prefix: str = "") -> list[str]:
         out += _check_rows(sec.checks)
         out.append("")
     return out
-
-
-def verify_cli(args) -> int:
-    """``emuscl verify [--quick] [-o DIR]``: run the suite, write DIR/report.md (default
-    ``verification_report/``) with its figures, print a summary; 0 if every check
-    passed, 1 otherwise."""
-    import sys
-
-    quick = bool(getattr(args, "quick", False))
-    directory = Path(getattr(args, "output", None) or "verification_report")
-
-    def log(text):
-        print(f"emuscl verify: {text}", flush=True)
-
-    result = run_suite(directory, quick=quick, log=log)
-    path = write_report(result)
-    checks = result.checks
-    failed = [c for c in checks if not c.passed]
-    for c in failed:
-        print(f"FAIL  {c.section}: {c.name}: expected {c.expectation}, measured {c.measured}",
-              file=sys.stderr)
-    print(f"emuscl verify: {len(checks) - len(failed)} of {len(checks)} checks passed in "
-          f"{result.seconds:.0f} s; report: {path}")
-    return exit_code(checks)
