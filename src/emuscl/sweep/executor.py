@@ -30,8 +30,6 @@ import sys
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
-
 from ..errors import InputError, one_line
 from .manifest import Manifest
 from .results import results_dataset, write_results
