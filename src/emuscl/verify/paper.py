@@ -8,14 +8,13 @@ from pathlib import Path
 import numpy as np
 
 from .. import materials as mats
+from ..analysis import CAVITATION, OPENING, SPALL, event_node_kinds
 from ..riemann.solution import solve
 from ..riemann.wavecurves import S_P2, side_state
 from ..simulation import Simulation
 from .cases import _with_frames, load_quietly
 from .checks import Figure, Section, check
 
-#: ``event_kind`` of a vacuum opening in the run file's event list.
-_VACUUM_OPENED = 1
 #: Layers of ``examples/explosion_steel_water_gas.toml``: the steel plate and the water.
 _PLATE_LAYER = 1
 _WATER_LAYER = 2
@@ -90,18 +89,12 @@ def section_62(examples: Path, directory: Path | None, figures: bool = True,
 
 def _openings(ds):
     """The run's vacuum events ``(t, node, spall, cavitation)``: the event times and
-    nodes, and masks of the openings at a node inside the steel plate (spall) and inside
-    the water (cavitation)."""
-    layer = ds.layer.values
-    n = len(layer)
+    nodes, and masks of the openings at spall nodes (solid on both sides) and cavitation
+    nodes (water on both sides), classified by :func:`emuscl.analysis.event_node_kinds`."""
     t, node, kind = ds.event_t.values, ds.event_node.values, ds.event_kind.values
-    inner = (node > 0) & (node < n)
-    left = np.where(inner, layer[np.clip(node - 1, 0, n - 1)], -1)
-    right = np.where(inner, layer[np.clip(node, 0, n - 1)], -1)
-    opened = inner & (kind == _VACUUM_OPENED)
-    spall = opened & (left == _PLATE_LAYER) & (right == _PLATE_LAYER)
-    cavitation = opened & (left == _WATER_LAYER) & (right == _WATER_LAYER)
-    return t, node, spall, cavitation
+    kinds = event_node_kinds(ds)
+    opened = kind == OPENING
+    return t, node, opened & (kinds == SPALL), opened & (kinds == CAVITATION)
 
 
 def section_63(examples: Path, directory: Path | None, figures: bool = True,
