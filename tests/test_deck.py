@@ -26,6 +26,7 @@ from emuscl.deck import (
     riemann_layers,
 )
 from emuscl.errors import InputError, InputWarning
+from emuscl.problem import CJTaylorWave, Coordinate, ProfileKind, UniformState
 
 # The paper's Riemann problem (I), Eq. (6.1), as in DESIGN.md.
 RIEMANN_I = """\
@@ -139,7 +140,7 @@ def test_minimal_deck_and_defaults(tmp_path):
     assert layer.material == "air"
     assert layer.x == (0.0, 1.0) and layer.r is None
     assert layer.cells == 10 and layer.grading == 1.0
-    assert layer.state == {"rho": 1.2, "u": 0.0, "p": 1.0e5}
+    assert layer.state == UniformState(rho=1.2, u=0.0, p=1.0e5)
     assert layer.profile is None
     assert problem.materials == {"air": mats.LIBRARY["air"]}
     assert problem.probes == ()
@@ -176,9 +177,9 @@ def test_state_within_margin_is_put_on_the_yield_line(tmp_path):
     assert len(texts) == 1 and "layers[0]" in texts[0] and "yield" in texts[0]
     steel = mats.LIBRARY["steel"]
     state = problem.layers[0].state
-    assert state["p"] == 8.0e9  # p kept
-    assert state["rho"] != 8046.83 and abs(state["rho"] - 8046.83) < 0.01  # rho adjusted
-    tau = eos.solid_tau(mats.pack([steel]), 0, 1.0 / state["rho"], state["p"])
+    assert state.p == 8.0e9  # p kept
+    assert state.rho != 8046.83 and abs(state.rho - 8046.83) < 0.01  # rho adjusted
+    tau = eos.solid_tau(mats.pack([steel]), 0, 1.0 / state.rho, state.p)
     assert tau == pytest.approx(steel.Y / 2, rel=1e-9)
 
 
@@ -244,11 +245,11 @@ def test_water_states(tmp_path):
     text = MINIMAL.replace('material = "air"', 'material = "water"')
     by_p = parse(text.replace("rho = 1.2, u = 0.0, p = 1.0e5", "u = -300.0, p = 2.5e9"), tmp_path)
     state = by_p.layers[0].state
-    assert state["p"] == 2.5e9 and state["u"] == -300.0
-    assert state["rho"] == pytest.approx(1.0 / eos.water_volume(params, 0, 2.5e9), rel=1e-14)
-    assert state["rho"] > 1000.0
+    assert state.p == 2.5e9 and state.u == -300.0
+    assert state.rho == pytest.approx(1.0 / eos.water_volume(params, 0, 2.5e9), rel=1e-14)
+    assert state.rho > 1000.0
     by_rho = parse(text.replace("rho = 1.2, u = 0.0, p = 1.0e5", "rho = 1000.0, u = 0.0"), tmp_path)
-    assert by_rho.layers[0].state["p"] == pytest.approx(water.p_a, rel=1e-9)
+    assert by_rho.layers[0].state.p == pytest.approx(water.p_a, rel=1e-9)
     expect_error(text.replace("rho = 1.2, ", "rho = 1000.0, "), tmp_path, "layers[0].state",
                  "either p or rho")
     expect_error(text.replace("rho = 1.2, u = 0.0, ", ""), tmp_path, "layers[0].state.u")
@@ -290,8 +291,7 @@ at = { layer = 1, side = "right" }
 """
     problem = parse(text, tmp_path)
     assert problem.boundary_left.kind == "vacuum" and problem.boundary_right.kind == "wall"
-    assert problem.layers[0].profile == {"kind": "cj_taylor_wave", "rho0": 1600.0, "D": 7667.0,
-                                         "gamma": 1.4}
+    assert problem.layers[0].profile == CJTaylorWave(rho0=1600.0, D=7667.0, gamma=1.4)
     assert problem.layers[0].state is None
     assert problem.layers[1].r == (160.0, 1720.0) and problem.layers[1].x is None
     assert not is_riemann_deck(problem)
@@ -341,10 +341,10 @@ def test_boundary_and_profile_tables(tmp_path):
     np.testing.assert_array_equal(left.table, [[0.0, 1e9], [1e-5, 0.0]])
     assert problem.boundary_right.kind == "velocity" and problem.boundary_right.value == 5.0
     prof = problem.layers[0].profile
-    assert prof["kind"] == "table" and prof["coord"] == "x"
-    np.testing.assert_array_equal(prof["x"], [0.0, 0.5, 1.0])
-    np.testing.assert_array_equal(prof["u"], [0.0, 10.0, 0.0])
-    np.testing.assert_array_equal(prof["p"], [1e5, 1.2e5, 1e5])
+    assert prof.kind == ProfileKind.TABLE and prof.coord == Coordinate.X
+    np.testing.assert_array_equal(prof.coords, [0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(prof.u, [0.0, 10.0, 0.0])
+    np.testing.assert_array_equal(prof.p, [1e5, 1.2e5, 1e5])
     # through load_deck, tables are found next to the deck
     deck_file = tmp_path / "sub" / "d.toml"
     deck_file.parent.mkdir()
@@ -357,7 +357,7 @@ def test_boundary_and_profile_tables(tmp_path):
 def test_uniform_profile_is_a_state(tmp_path):
     text = MINIMAL.replace("state = { rho", 'profile = { kind = "uniform", rho')
     layer = parse(text, tmp_path).layers[0]
-    assert layer.state == {"rho": 1.2, "u": 0.0, "p": 1.0e5} and layer.profile is None
+    assert layer.state == UniformState(rho=1.2, u=0.0, p=1.0e5) and layer.profile is None
 
 
 def test_probe_at_x(tmp_path):
@@ -531,7 +531,7 @@ def test_every_deck_field_is_documented():
         for name, info in model.model_fields.items():
             assert info.description, f"{model.__name__}.{name} has no description"
 
-    import emuscl.deck as deck_module
+    import emuscl.deck.models as deck_module
 
     for obj in vars(deck_module).values():
         if isinstance(obj, type) and issubclass(obj, BaseModel) and obj.__module__ == deck_module.__name__:

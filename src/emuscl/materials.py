@@ -74,23 +74,14 @@ class Solid:
     model: str = field(default="solid", init=False)
 
     def validate(self) -> None:
-        _positive(self, "rho_a", "m", "G")
-        if not self.beta >= 1.0:
-            raise ValueError("beta must be >= 1 (Section 2.2)")
-        if not self.Y >= 0.0:
-            raise ValueError("Y must be >= 0")
-        if not self.p_v < 0.0:
-            raise ValueError("p_v of a solid must be < 0 (Section 2.3)")
+        _check_bounds(self, "rho_a", "m", "G", "beta", "Y", "p_v")
         p_min = self.p_a - self.m / self.beta - 2.0 * self.Y / 3.0
         if not self.p_v > p_min:
             raise ValueError(
                 f"p_v = {self.p_v:g} Pa lies below the lowest pressure the EOS reaches "
                 f"({p_min:g} Pa)"
             )
-        if not self.tb_lambda > 0.0:
-            raise ValueError("tb_lambda must be > 0")
-        if not self.K > 0.0:
-            raise ValueError("K must be > 0 (inf disables the Tuler-Butcher criterion)")
+        _check_bounds(self, "tb_lambda", "K")
         if math.isfinite(self.K) and not (math.isfinite(self.p_f) and self.p_f != 0.0):
             raise ValueError("p_f must be finite and nonzero when K is finite")
 
@@ -108,11 +99,7 @@ class Water:
     model: str = field(default="water", init=False)
 
     def validate(self) -> None:
-        _positive(self, "rho_a", "p_a", "k")
-        if not self.alpha > 1.0:
-            raise ValueError("alpha must be > 1")
-        if not self.p_v <= 0.0:
-            raise ValueError("p_v of water must be <= 0 (Section 2.3)")
+        _check_bounds(self, "rho_a", "p_a", "k", "alpha", "p_v")
         if not self.p_v > self.p_a * (1.0 - self.k):
             raise ValueError(
                 f"p_v = {self.p_v:g} Pa lies below the lowest Tait pressure "
@@ -133,19 +120,86 @@ class IdealGas:
         return 0.0
 
     def validate(self) -> None:
-        if not (self.gamma > 1.0 and math.isfinite(self.gamma)):
-            raise ValueError("gamma must be > 1")
+        _check_bounds(self, "gamma")
 
 
 Material = Union[Solid, Water, IdealGas]
 MODELS = {"solid": Solid, "water": Water, "gas": IdealGas}
 
 
-def _positive(record, *names: str) -> None:
+# --------------------------------------------------------------------------------------
+# Parameter bounds: the one table that validate() and the deck's fields read
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Bound:
+    """The range ``value OP limit`` of a parameter (OP one of pydantic's ``gt, ge, lt,
+    le``), with the message :meth:`Solid.validate` and friends raise; ``finite``: the
+    value must also be finite there."""
+
+    op: str
+    limit: int
+    message: str
+    finite: bool = False
+
+    def holds(self, value: float) -> bool:
+        inside = {"gt": value > self.limit, "ge": value >= self.limit,
+                  "lt": value < self.limit, "le": value <= self.limit}[self.op]
+        return inside and (math.isfinite(value) or not self.finite)
+
+    def constraint(self) -> dict:
+        """The pydantic ``Field`` keyword of the range, e.g. ``{"gt": 0}``."""
+        return {self.op: self.limit}
+
+
+def _positive(name: str) -> Bound:
+    return Bound("gt", 0, f"{name} must be a positive finite number", finite=True)
+
+
+BOUNDS: dict[str, dict[str, Bound]] = {
+    "solid": {
+        "rho_a": _positive("rho_a"),
+        "m": _positive("m"),
+        "G": _positive("G"),
+        "beta": Bound("ge", 1, "beta must be >= 1 (Section 2.2)"),
+        "Y": Bound("ge", 0, "Y must be >= 0"),
+        "p_v": Bound("lt", 0, "p_v of a solid must be < 0 (Section 2.3)"),
+        "tb_lambda": Bound("gt", 0, "tb_lambda must be > 0"),
+        "K": Bound("gt", 0, "K must be > 0 (inf disables the Tuler-Butcher criterion)"),
+    },
+    "water": {
+        "rho_a": _positive("rho_a"),
+        "p_a": _positive("p_a"),
+        "k": _positive("k"),
+        "alpha": Bound("gt", 1, "alpha must be > 1"),
+        "p_v": Bound("le", 0, "p_v of water must be <= 0 (Section 2.3)"),
+    },
+    "gas": {
+        "gamma": Bound("gt", 1, "gamma must be > 1", finite=True),
+    },
+}
+
+
+def _check_bounds(record, *names: str) -> None:
     for name in names:
-        value = getattr(record, name)
-        if not (value > 0.0 and math.isfinite(value)):
-            raise ValueError(f"{name} must be a positive finite number")
+        bound = BOUNDS[record.model][name]
+        if not bound.holds(getattr(record, name)):
+            raise ValueError(bound.message)
+
+
+def field_constraint(model: str, name: str) -> dict:
+    """The pydantic ``Field`` range keyword of ``model``'s field ``name`` (``{}``: none)."""
+    bound = BOUNDS[model].get(name)
+    return bound.constraint() if bound is not None else {}
+
+
+def shared_constraint(name: str) -> dict:
+    """The range of field ``name`` that every model having it shares (``{}``: none):
+    the range of a ``base = ...`` override, whose model the deck names elsewhere."""
+    ranges = [field_constraint(model, name) for model in MODELS
+              if name in settable_fields(model)]
+    return ranges[0] if ranges and all(r == ranges[0] for r in ranges) else {}
 
 
 _PAPER = "Tang & Sotiropoulos (1999), J. Comput. Phys. 151"

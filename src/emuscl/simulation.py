@@ -24,8 +24,9 @@ import numpy as np
 
 from . import materials as mats
 from . import profiles
-from .deck import Problem, load_deck
+from .deck import load_deck
 from .errors import InputError, NumericalFailure
+from .problem import CJTaylorWave, Coordinate, ProbeSide, Problem, TableProfile
 from .scheme.diagnostics import cell_output
 from .scheme.grid import (
     BC_NAMES, C_DM, C_P, C_U, C_V, CI_ROW, N_DAMAGE, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
@@ -104,7 +105,7 @@ class Setup:
     @staticmethod
     def _layer_cells(layer, material, mu_start, rho_ref, index) -> dict:
         if layer.state is not None:
-            rho, u, p = layer.state["rho"], layer.state["u"], layer.state["p"]
+            rho, u, p = layer.state.rho, layer.state.u, layer.state.p
             mu_edges = profiles.mass_edges_for_layer(
                 x=layer.x, r=layer.r, cells=layer.cells, grading=layer.grading, rho=rho,
                 rho_ref=rho_ref, mu_start=mu_start)
@@ -113,26 +114,26 @@ class Setup:
             return dict(mu_edges=mu_edges, V=np.full(k, 1.0 / rho), u=np.full(k, u),
                         E=np.full(k, np.nan), P=np.full(k, p), x_left=x_left)
         prof = layer.profile
-        if prof["kind"] == "cj_taylor_wave":
+        if isinstance(prof, CJTaylorWave):
             gamma = material.gamma
             if layer.r is not None:
                 mass = rho_ref * (layer.r[1] - layer.r[0])
             else:
-                mass = prof["rho0"] * (layer.x[1] - layer.x[0]) * (gamma - 1.0) / gamma
+                mass = prof.rho0 * (layer.x[1] - layer.x[0]) * (gamma - 1.0) / gamma
             mu_edges = profiles.mass_edges_for_layer(
                 r=(0.0, mass / rho_ref), cells=layer.cells, grading=layer.grading,
                 rho_ref=rho_ref, mu_start=mu_start)
-            cj = profiles.cj_taylor_wave(mu_edges, rho0=prof["rho0"], D=prof["D"], gamma=gamma)
+            cj = profiles.cj_taylor_wave(mu_edges, rho0=prof.rho0, D=prof.D, gamma=gamma)
             x_left = layer.x[0] if layer.x is not None else 0.0
             k = layer.cells
             return dict(mu_edges=mu_edges, V=cj["V"], u=cj["u"], E=cj["E"],
                         P=np.full(k, np.nan), x_left=x_left)
-        if prof["kind"] == "table":
-            coord = prof["coord"]
-            columns = {coord: prof[coord], "rho": prof["rho"], "u": prof["u"], "p": prof["p"]}
+        if isinstance(prof, TableProfile):
+            coord = prof.coord
+            columns = prof.columns()
             if layer.x is not None:
                 mass = profiles.table_layer_mass(columns, coord, *layer.x, rho_ref=rho_ref) \
-                    if coord == "x" else None
+                    if coord == Coordinate.X else None
                 mu_edges = profiles.mass_edges_for_layer(
                     x=layer.x, cells=layer.cells, grading=layer.grading, mass=mass,
                     rho_ref=rho_ref, mu_start=mu_start)
@@ -153,7 +154,7 @@ class Setup:
                 params = mats.pack([material])
                 P = np.array([_tait_p(params, v) for v in tab["V"]])
             return dict(mu_edges=mu_edges, V=tab["V"], u=tab["u"], E=E, P=P, x_left=x_left)
-        raise InputError(f"layers[{index}].profile: unknown kind {prof['kind']!r}")
+        raise InputError(f"layers[{index}].profile: not a profile: {type(prof).__name__}")
 
     def _probes(self):
         nodes, sides = [], []
@@ -161,7 +162,7 @@ class Setup:
         for probe in self.problem.probes:
             if probe.layer is not None:
                 first, last = self.layer_nodes[probe.layer]
-                if probe.side == "left":
+                if probe.side == ProbeSide.LEFT:
                     nodes.append(first)
                     sides.append(1)
                 else:

@@ -32,12 +32,12 @@ import numpy as np
 
 from .. import materials as mats
 from ..errors import InputError, InputWarning, NumericalFailure
+from ..states import StateError, resolve_state
 
-__all__ = ["RiemannSolution", "solve", "riemann_cli", "WAVE_KINDS", "YIELD_MARGIN"]
+__all__ = ["RiemannSolution", "solve", "riemann_cli", "WAVE_KINDS", "default_threshold"]
 
-#: Relative margin beyond |tau| = Y/2 within which a solid state is put on the yield line
-#: (the same rule as the deck, DESIGN.md).
-YIELD_MARGIN = 1.0e-3
+#: Relative tolerance of rho p-consistency for a water state that gives both (2.7).
+WATER_AGREEMENT = 1.0e-6
 
 #: The wave kinds of DESIGN.md, in the order of the pattern codes of wavecurves.py.
 WAVE_KINDS = ("shock", "rarefaction", "elastic_shock", "plastic_shock", "elastoplastic_shock",
@@ -321,90 +321,41 @@ def _side_input(which: str, side) -> tuple[Any, dict | None]:
     return material, {k: v for k, v in state.items() if v is not None}
 
 
-def _resolve_state(which: str, material, state: dict) -> tuple[float, float, float]:
-    """(V, u, P) of one validated state, by phase (the deck's rules, DESIGN.md)."""
-    from .. import eos
+def _state_of(which: str, material, state: dict) -> tuple[float, float, float]:
+    """(V, u, P) of one side's state by phase (:func:`emuscl.states.resolve_state`).
 
-    params = mats.pack([material])
-    model = material.model
-    if "u" not in state:
-        raise ValueError(f"{which}: u is required")
-    u = _finite(f"{which}: u", state["u"])
-    if model == "water":
-        if "p" not in state and "rho" not in state:
-            raise ValueError(f"{which}: a water state needs p or rho besides u")
-        if "p" in state:
-            p = _finite(f"{which}: p", state["p"])
-            floor = material.p_a * (1.0 - material.k)
-            if not p > floor:
-                raise ValueError(f"{which}: p = {p:g} Pa is below the lowest Tait pressure "
-                                 f"p_a (1 - k) = {floor:g} Pa")
-            V = float(eos.water_volume(params, 0, p))
-            if "rho" in state:
-                rho = _finite(f"{which}: rho", state["rho"])
-                if not abs(rho * V - 1.0) <= 1e-6:
-                    raise ValueError(f"{which}: rho = {rho:g} and p = {p:g} disagree with the "
-                                     f"Tait equation (rho(p) = {1.0 / V:.8g} kg/m^3); give one")
-        else:
-            rho = _finite(f"{which}: rho", state["rho"])
-            if not rho > 0.0:
-                raise ValueError(f"{which}: rho must be > 0 (got {rho:g})")
-            V = 1.0 / rho
-            p = float(eos.water_pressure(params, 0, V))
-        if p < material.p_v:
-            raise ValueError(f"{which}: p = {p:g} Pa lies below the cavitation threshold "
-                             f"p_v = {material.p_v:g} Pa")
-        return V, u, p
-    for key in ("rho", "p"):
-        if key not in state:
-            raise ValueError(f"{which}: {key} is required for a {model} state (rho, u, p)")
-    rho = _finite(f"{which}: rho", state["rho"])
-    p = _finite(f"{which}: p", state["p"])
-    if not rho > 0.0:
-        raise ValueError(f"{which}: rho must be > 0 (got {rho:g})")
-    if model == "gas":
-        if not p > 0.0:
-            raise ValueError(f"{which}: gas pressure must be > 0 (got {p:g} Pa); a gas at "
-                             "p = 0 is vacuum: pass None")
-        return 1.0 / rho, u, p
-    # solid
-    if p < material.p_v:
-        raise ValueError(f"{which}: p = {p:g} Pa lies below the fracture threshold "
-                         f"p_v = {material.p_v:g} Pa")
-    tau = float(eos.solid_tau(params, 0, 1.0 / rho, p))
-    half_y = 0.5 * material.Y
-    excess = abs(tau) - half_y
-    if excess > 1e-12 * half_y:  # rounding-level excess: the kernel clips tau silently
-        margin = YIELD_MARGIN * half_y if half_y > 0.0 else 1e-9 * max(abs(p), material.m)
-        if not math.isfinite(tau) or excess > margin:
-            raise ValueError(f"{which}: shear tau = 3/4 (p - w(V)) = {tau:.6g} Pa lies beyond "
-                             f"the yield surface |tau| <= Y/2 = {half_y:.6g} Pa (rho = "
-                             f"{rho:.6g}, p = {p:.6g}); adjust rho or p")
-        V = float(eos.water_volume(params, 0, p - math.copysign(2.0 * material.Y / 3.0, tau)))
-        pct = 100.0 * excess / half_y if half_y > 0.0 else 0.0
-        warnings.warn(f"{which}: shear tau = {tau:.6g} Pa exceeds Y/2 = {half_y:.6g} Pa by "
-                      f"{pct:.3g} %; put on the yield line keeping p: rho {rho!r} -> "
-                      f"{1.0 / V:.8g} kg/m^3", InputWarning, stacklevel=3)
-        return V, u, p
-    return 1.0 / rho, u, p
+    Water may give both rho and p when they agree with the Tait equation (2.7) (the
+    states of :func:`emuscl.problem.riemann_layers` hold all three): p is used.
+    """
+    values = {key: _finite(f"{which}: {key}", state[key]) for key in ("rho", "u", "p")
+              if key in state}
+    if "rho" in values and not values["rho"] > 0.0:
+        raise ValueError(f"{which}: rho must be > 0 (got {values['rho']:g})")
+    both = material.model == "water" and "rho" in values and "p" in values
+    try:
+        resolved = resolve_state(material, None if both else values.get("rho"),
+                                 values.get("u"), values.get("p"), vacuum="None")
+    except StateError as exc:
+        raise ValueError(f"{which}: {exc}") from None
+    if both and not abs(values["rho"] * resolved.V - 1.0) <= WATER_AGREEMENT:
+        raise ValueError(f"{which}: rho = {values['rho']:g} and p = {values['p']:g} disagree "
+                         f"with the Tait equation (rho(p) = {resolved.rho:.8g} kg/m^3); "
+                         "give one")
+    if resolved.note:
+        warnings.warn(f"{which}: {resolved.note}", InputWarning, stacklevel=3)
+    return resolved.V, resolved.u, resolved.p
 
 
 def default_threshold(left_material, right_material) -> float:
-    """p_v of the node between two materials, (2.11) for an intact node.
-
-    Anything with a gas: 0; solid|solid: the larger (weaker) p_v (the material's own
-    for one material); solid|water: the water's; water|water: the larger; vacuum on a
-    side: 0 (unused).
-    """
+    """p_v of the node between two materials, (2.11) for an intact node: the kernel
+    :func:`emuscl.scheme.fracture.node_threshold` on the two materials; vacuum on a side:
+    0 (unused)."""
     if left_material is None or right_material is None:
         return 0.0
-    models = {left_material.model, right_material.model}
-    if "gas" in models:
-        return 0.0
-    if models == {"solid", "water"}:
-        return float(left_material.p_v if left_material.model == "water"
-                     else right_material.p_v)
-    return float(max(left_material.p_v, right_material.p_v))
+    from ..scheme.fracture import node_threshold
+
+    params = mats.pack([left_material, right_material])
+    return float(node_threshold(params, 0, 1, False))
 
 
 def solve(left, right, p_v: float | None = None) -> RiemannSolution:
@@ -429,8 +380,8 @@ def solve(left, right, p_v: float | None = None) -> RiemannSolution:
     row_l = 0 if mat_l is not None else -1
     row_r = (1 if mat_l is not None else 0) if mat_r is not None else -1
     nan = math.nan
-    V_l, u_l, P_l = _resolve_state("left", mat_l, state_l) if mat_l is not None else (nan,) * 3
-    V_r, u_r, P_r = _resolve_state("right", mat_r, state_r) if mat_r is not None else (nan,) * 3
+    V_l, u_l, P_l = _state_of("left", mat_l, state_l) if mat_l is not None else (nan,) * 3
+    V_r, u_r, P_r = _state_of("right", mat_r, state_r) if mat_r is not None else (nan,) * 3
     if mat_l is None:
         u_l = nan
     if mat_r is None:

@@ -1,0 +1,438 @@
+"""The shape of a deck: pydantic v2 models of every key with its description, unit,
+default and range (``extra="forbid"``: unknown keys are errors).
+
+The material fields take their ranges from :data:`emuscl.materials.BOUNDS`, the table
+the material records validate against. The deck reference
+(:mod:`emuscl.deck.reference`) and the JSON Schema are generated from these models.
+"""
+
+from __future__ import annotations
+
+import math
+import types
+import typing
+from typing import Annotated, Any, Literal, Optional, Union
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
+
+from .. import materials as mats
+
+__all__ = [
+    "BoundaryModel",
+    "BoundarySideModel",
+    "CJTaylorProfileModel",
+    "DeckModel",
+    "DerivedMaterialModel",
+    "GasMaterialModel",
+    "LayerModel",
+    "MaterialEntry",
+    "Profile",
+    "ProbeAtModel",
+    "ProbeModel",
+    "RunModel",
+    "SolidMaterialModel",
+    "StateModel",
+    "TableProfileModel",
+    "UniformProfileModel",
+    "WaterMaterialModel",
+]
+
+
+def _f(default: Any = ..., *, description: str, unit: str = "", **kw) -> Any:
+    """A pydantic Field with a description and a ``unit`` in its JSON schema."""
+    extra = {"unit": unit} if unit else None
+    if "default_factory" in kw:
+        return Field(description=description, json_schema_extra=extra, **kw)
+    return Field(default, description=description, json_schema_extra=extra, **kw)
+
+
+class _Model(BaseModel):
+    # strict: no silent string-to-number coercion; TOML integers are accepted for floats.
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class RunModel(_Model):
+    """Time integration."""
+
+    t_end: float = _f(description="end time of the run", unit="s", gt=0, allow_inf_nan=False)
+    cfl: float = _f(
+        1.0,
+        description="Courant number of the time step restrictions (5.10)-(5.12)",
+        gt=0,
+        le=1,
+        allow_inf_nan=False,
+    )
+    order: Literal[1, 2] = _f(
+        2, description="2 = E-MUSCL (second order), 1 = first-order Godunov (all slopes zero)"
+    )
+    frames: list[float] = _f(
+        default_factory=list,
+        description="extra output times in (0, t_end); t = 0 and t_end are always written",
+        unit="s",
+    )
+    ref_density: float = _f(
+        1.0,
+        description="rho_ref of the mass coordinate r = (1/rho_ref) int rho dx",
+        unit="kg/m^3",
+        gt=0,
+        allow_inf_nan=False,
+    )
+    vacuum_epsilon: float = _f(
+        1e-9,
+        description="vacuums narrower than this are ignored (Section 5)",
+        unit="m",
+        gt=0,
+        allow_inf_nan=False,
+    )
+
+
+class BoundarySideModel(_Model):
+    """One end of the domain."""
+
+    type: Literal["vacuum", "wall", "transmissive", "velocity", "pressure"] = _f(
+        "transmissive",
+        description=(
+            "vacuum: free surface (p = 0); wall: rigid (u = 0); transmissive: waves leave; "
+            "velocity / pressure: prescribed u(t) or p(t)"
+        ),
+    )
+    value: Optional[float] = _f(
+        None,
+        description="constant boundary velocity (m/s) or pressure (Pa); velocity/pressure only",
+        unit="m/s or Pa",
+        allow_inf_nan=False,
+    )
+    table: Optional[str] = _f(
+        None,
+        description=(
+            "CSV file with header t,value (s; m/s or Pa), relative to the deck; linear "
+            "between rows, held constant beyond the ends; velocity/pressure only"
+        ),
+    )
+
+
+class BoundaryModel(_Model):
+    """Boundary conditions at both ends."""
+
+    left: BoundarySideModel = _f(
+        default_factory=BoundarySideModel, description="condition at the left end"
+    )
+    right: BoundarySideModel = _f(
+        default_factory=BoundarySideModel, description="condition at the right end"
+    )
+
+
+_SOURCE_DOC = "where the parameters come from (free text, shown by `emuscl materials`)"
+
+
+def _solid(name: str) -> dict:
+    return mats.field_constraint("solid", name)
+
+
+def _water(name: str) -> dict:
+    return mats.field_constraint("water", name)
+
+
+class SolidMaterialModel(_Model):
+    """Hydro-elasto-plastic solid (2.3)-(2.5), fracture (2.9), Tuler-Butcher (2.10)."""
+
+    model: Literal["solid"] = _f(description="phase model")
+    rho_a: float = _f(
+        description="ambient density of the Murnaghan curve (2.3b)",
+        unit="kg/m^3",
+        allow_inf_nan=False,
+        **_solid("rho_a"),
+    )
+    m: float = _f(
+        description="stiffness m of the Murnaghan curve (2.3b)",
+        unit="Pa",
+        allow_inf_nan=False,
+        **_solid("m"),
+    )
+    beta: float = _f(
+        description="Murnaghan exponent (2.3b); 1 = elastic-perfectly plastic (2.6)",
+        allow_inf_nan=False,
+        **_solid("beta"),
+    )
+    G: float = _f(description="shear modulus (2.3d)", unit="Pa", allow_inf_nan=False,
+                  **_solid("G"))
+    Y: float = _f(
+        description="Huber-Mises yield stress: |tau| <= Y/2 (2.3c)",
+        unit="Pa",
+        allow_inf_nan=False,
+        **_solid("Y"),
+    )
+    p_v: float = _f(
+        description="fracture threshold: the solid cracks below this pressure (2.9)",
+        unit="Pa",
+        allow_inf_nan=False,
+        **_solid("p_v"),
+    )
+    p_a: float = _f(
+        mats.P_ATM,
+        description="ambient pressure of the Murnaghan curve (2.3b)",
+        unit="Pa",
+        allow_inf_nan=False,
+        **_solid("p_a"),
+    )
+    p_f: float = _f(
+        -math.inf,
+        description="Tuler-Butcher threshold p_f (2.10); -inf disables the criterion",
+        unit="Pa",
+        allow_inf_nan=True,
+        **_solid("p_f"),
+    )
+    tb_lambda: float = _f(
+        1.0, description="Tuler-Butcher exponent lambda (2.10)", allow_inf_nan=False,
+        **_solid("tb_lambda"),
+    )
+    K: float = _f(
+        math.inf,
+        description="Tuler-Butcher damage constant K (2.10); inf disables the criterion",
+        unit="s",
+        allow_inf_nan=True,
+        **_solid("K"),
+    )
+    source: str = _f("", description=_SOURCE_DOC)
+
+
+class WaterMaterialModel(_Model):
+    """Tait water (2.7)."""
+
+    model: Literal["water"] = _f(description="phase model")
+    rho_a: float = _f(
+        1000.0, description="ambient density of the Tait curve (2.7)", unit="kg/m^3",
+        allow_inf_nan=False, **_water("rho_a"),
+    )
+    p_a: float = _f(
+        mats.P_ATM, description="ambient pressure of the Tait curve (2.7)", unit="Pa",
+        allow_inf_nan=False, **_water("p_a"),
+    )
+    k: float = _f(3045.0, description="Tait constant k (2.7)", allow_inf_nan=False,
+                  **_water("k"))
+    alpha: float = _f(7.15, description="Tait exponent alpha (2.7)", allow_inf_nan=False,
+                      **_water("alpha"))
+    p_v: float = _f(
+        0.0,
+        description="cavitation threshold: the water cavitates below this pressure",
+        unit="Pa",
+        allow_inf_nan=False,
+        **_water("p_v"),
+    )
+    source: str = _f("", description=_SOURCE_DOC)
+
+
+class GasMaterialModel(_Model):
+    """Ideal gas p = (gamma - 1) rho e (2.8)."""
+
+    model: Literal["gas"] = _f(description="phase model")
+    gamma: float = _f(description="ratio of specific heats (2.8)", allow_inf_nan=False,
+                      **mats.field_constraint("gas", "gamma"))
+    source: str = _f("", description=_SOURCE_DOC)
+
+
+_OVERRIDE_DOC = "replaces the base material's value (see the solid/water/gas tables)"
+
+
+def _override(unit: str = "", allow_inf_nan: bool = False, *, name: str) -> Any:
+    """An optional override field with the range every model having ``name`` shares."""
+    return _f(None, description=_OVERRIDE_DOC, unit=unit, allow_inf_nan=allow_inf_nan,
+              **mats.shared_constraint(name))
+
+
+class DerivedMaterialModel(_Model):
+    """A built-in material with some fields replaced; only fields of the base's model."""
+
+    base: str = _f(description="name of the built-in material to start from")
+    rho_a: Optional[float] = _override("kg/m^3", name="rho_a")
+    p_a: Optional[float] = _override("Pa", name="p_a")
+    p_v: Optional[float] = _override("Pa", name="p_v")
+    m: Optional[float] = _override("Pa", name="m")
+    beta: Optional[float] = _override(name="beta")
+    G: Optional[float] = _override("Pa", name="G")
+    Y: Optional[float] = _override("Pa", name="Y")
+    p_f: Optional[float] = _override("Pa", allow_inf_nan=True, name="p_f")
+    tb_lambda: Optional[float] = _override(name="tb_lambda")
+    K: Optional[float] = _override("s", allow_inf_nan=True, name="K")
+    k: Optional[float] = _override(name="k")
+    alpha: Optional[float] = _override(name="alpha")
+    gamma: Optional[float] = _override(name="gamma")
+    source: Optional[str] = _f(None, description=_SOURCE_DOC)
+
+
+def _material_tag(value: Any) -> str | None:
+    if isinstance(value, dict):
+        if "base" in value:
+            return "base"
+        model = value.get("model")
+        return model if isinstance(model, str) else None
+    if isinstance(value, DerivedMaterialModel):
+        return "base"
+    return getattr(value, "model", None)
+
+
+MaterialEntry = Annotated[
+    Union[
+        Annotated[SolidMaterialModel, Tag("solid")],
+        Annotated[WaterMaterialModel, Tag("water")],
+        Annotated[GasMaterialModel, Tag("gas")],
+        Annotated[DerivedMaterialModel, Tag("base")],
+    ],
+    Discriminator(
+        _material_tag,
+        custom_error_type="material_kind",
+        custom_error_message='give base = "<built-in>" or model = "solid" | "water" | "gas"',
+    ),
+]
+
+
+class StateModel(_Model):
+    """A uniform initial state; which keys a layer needs depends on its phase."""
+
+    rho: Optional[float] = _f(None, description="density (solid, gas; or water instead of p)",
+                              unit="kg/m^3", gt=0, allow_inf_nan=False)
+    u: Optional[float] = _f(None, description="velocity (all phases)", unit="m/s",
+                            allow_inf_nan=False)
+    p: Optional[float] = _f(None, description="pressure (solid, gas; or water instead of rho)",
+                            unit="Pa", allow_inf_nan=False)
+
+
+class UniformProfileModel(StateModel):
+    """The same as `state = {...}`."""
+
+    kind: Literal["uniform"] = _f(description="profile kind")
+
+
+class CJTaylorProfileModel(_Model):
+    """Detonation products behind a Chapman-Jouguet front: the Taylor wave (Section 6.3).
+
+    The layer must be a gas; its gamma is used. The explosive was initiated at the
+    layer's left end (a free face) and the CJ front has just reached its right end.
+    """
+
+    kind: Literal["cj_taylor_wave"] = _f(description="profile kind")
+    rho0: float = _f(description="density of the unreacted explosive", unit="kg/m^3", gt=0,
+                     allow_inf_nan=False)
+    D: float = _f(description="detonation (CJ) speed", unit="m/s", gt=0, allow_inf_nan=False)
+
+
+class TableProfileModel(_Model):
+    """A tabulated initial profile, interpolated linearly."""
+
+    kind: Literal["table"] = _f(description="profile kind")
+    file: str = _f(
+        description=(
+            "CSV relative to the deck; header: x or r (m), then rho, u, p (water: u and "
+            "one of p, rho); the table must cover the layer's extent"
+        )
+    )
+
+
+Profile = Annotated[
+    Union[UniformProfileModel, CJTaylorProfileModel, TableProfileModel],
+    Field(discriminator="kind"),
+]
+
+
+class LayerModel(_Model):
+    """One material layer, listed left to right."""
+
+    material: str = _f(description="a built-in material or a name from [materials]")
+    x: Optional[list[float]] = _f(
+        None, description="[x0, x1], extent at t = 0 (give x or r)", unit="m",
+        min_length=2, max_length=2,
+    )
+    r: Optional[list[float]] = _f(
+        None, description="[r0, r1] in the mass coordinate, r = (1/rho_ref) int rho dx "
+        "(give x or r)", unit="m", min_length=2, max_length=2,
+    )
+    cells: int = _f(description="number of cells", ge=1)
+    grading: float = _f(
+        1.0,
+        description="ratio of the last cell's mass width to the first's (geometric)",
+        gt=0,
+        allow_inf_nan=False,
+    )
+    state: Optional[StateModel] = _f(None, description="uniform initial state (or profile)")
+    profile: Optional[Profile] = _f(None, description="initial profile (or state)")
+
+
+class ProbeAtModel(_Model):
+    """Where a probe sits: a layer end, or the material point initially at x."""
+
+    layer: Optional[int] = _f(None, description="0-based layer index (with side)", ge=0)
+    side: Optional[Literal["left", "right"]] = _f(None, description="end of that layer")
+    x: Optional[float] = _f(None, description="initial position of the material point",
+                            unit="m", allow_inf_nan=False)
+
+
+class ProbeModel(_Model):
+    """A time history of u, p and x at a material point."""
+
+    name: str = _f(description="identifier (letters, digits, _) used in the output names",
+                   pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")
+    at: ProbeAtModel = _f(description="{layer = i, side = 'left'|'right'} or {x = ...}")
+
+
+class DeckModel(_Model):
+    """An emuscl deck."""
+
+    title: str = _f("", description="free text; defaults to the deck's file name")
+    run: RunModel = _f(description="time integration")
+    boundary: BoundaryModel = _f(default_factory=BoundaryModel,
+                                 description="boundary conditions")
+    materials: dict[str, MaterialEntry] = _f(
+        default_factory=dict,
+        description="deck materials by name (built-ins need no table)",
+    )
+    layers: list[LayerModel] = _f(description="material layers, left to right", min_length=1)
+    probes: list[ProbeModel] = _f(default_factory=list, description="time-history probes")
+
+
+# --------------------------------------------------------------------------------------
+# Reading the models' annotations (messages, overrides, the reference)
+# --------------------------------------------------------------------------------------
+
+
+def unwrap(ann: Any) -> Any:
+    """Strip Optional[...] and Annotated[...] (keeping tagged unions as unions)."""
+    while True:
+        origin = typing.get_origin(ann)
+        if origin is Annotated:
+            inner = typing.get_args(ann)[0]
+            if typing.get_origin(inner) in (Union, types.UnionType):
+                return inner
+            ann = inner
+            continue
+        if origin in (Union, types.UnionType):
+            args = [a for a in typing.get_args(ann) if a is not type(None)]
+            if len(args) == 1:
+                ann = args[0]
+                continue
+        return ann
+
+
+def union_members(ann: Any) -> dict[str, Any]:
+    """Tag -> member model of a tagged union (Tag(...) or a Literal kind/model field)."""
+    members = {}
+    for arg in typing.get_args(ann):
+        tag = None
+        if typing.get_origin(arg) is Annotated:
+            inner, *meta = typing.get_args(arg)
+            for item in meta:
+                if isinstance(item, Tag):
+                    tag = item.tag
+            arg = inner
+        if tag is None and isinstance(arg, type) and issubclass(arg, BaseModel):
+            for name in ("kind", "model"):
+                fld = arg.model_fields.get(name)
+                if fld is not None and typing.get_origin(fld.annotation) is Literal:
+                    tag = typing.get_args(fld.annotation)[0]
+        if tag is not None:
+            members[tag] = arg
+    return members
+
+
+def is_model(ann: Any) -> bool:
+    return isinstance(ann, type) and issubclass(ann, BaseModel)
+

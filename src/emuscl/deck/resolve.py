@@ -1,0 +1,309 @@
+"""Reading a deck: TOML text -> validated models (:mod:`emuscl.deck.models`) -> the frozen
+:class:`~emuscl.problem.Problem`.
+
+The second stage gives the models meaning: it resolves materials (built-ins, ``base =``
+overrides, explicit ``model =`` tables), checks that consecutive layers touch (a layer
+whose thickness in the other coordinate is unknown at deck time, a profile, is checked
+in its own coordinate only), resolves each layer's state by phase
+(:func:`emuscl.states.resolve_state`: water density from the Tait curve, solid shear
+within the yield surface) and reads the CSV tables the deck names.
+"""
+
+from __future__ import annotations
+
+import tomllib
+import warnings
+from dataclasses import replace
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from .. import materials as mats
+from ..errors import InputError, InputWarning
+from ..problem import (
+    PRESCRIBED, BoundaryKind, BoundarySpec, CJTaylorWave, Coordinate, LayerSpec, ProbeSide,
+    ProbeSpec, Problem, UniformState, layer_row, walk_extents,
+)
+from .messages import deck_state, fail, fmt, suggest, toml_error_message, validation_message
+from .models import (
+    BoundarySideModel, CJTaylorProfileModel, DeckModel, DerivedMaterialModel,
+    UniformProfileModel,
+)
+from .overrides import apply_override, plain
+from .tables import check_increasing, read_csv, resolve_table_profile
+
+__all__ = ["load_deck", "parse_deck"]
+
+
+def load_deck(path: str | Path, overrides: dict | None = None) -> Problem:
+    """Read, validate and resolve the deck at ``path`` (see :func:`parse_deck`)."""
+    source = str(path)
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"{source}: no such file")
+    if not path.is_file():
+        raise InputError(f"{source}: not a file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{source}: not UTF-8 text ({exc.reason} at byte {exc.start})")
+    except OSError as exc:
+        raise InputError(f"{source}: cannot read: {exc.strerror or exc}") from None
+    return parse_deck(text, source, path.resolve().parent, overrides)
+
+
+def parse_deck(
+    text: str, source_name: str, base_dir: Path | str, overrides: dict | None = None
+) -> Problem:
+    """Validate and resolve deck ``text``; files it names are relative to ``base_dir``.
+
+    ``overrides`` maps deck paths (``"layers[1].x[1]"``, ``"materials.steel.Y"``,
+    ``"run.cfl"``; list indices 0-based) to values applied to the TOML data before
+    validation; the key ``"refine"`` multiplies every layer's cell count. A path that
+    does not exist in the deck is an :class:`InputError`.
+    """
+    src = source_name
+    base_dir = Path(base_dir)
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(toml_error_message(src, text, exc)) from None
+
+    overrides = dict(overrides or {})
+    refine = overrides.pop("refine", 1)
+    applied = []
+    for key, value in overrides.items():
+        value = plain(value)
+        apply_override(raw, str(key), value, src)
+        applied.append((str(key), value))
+
+    try:
+        deck = DeckModel.model_validate(raw)
+    except ValidationError as exc:
+        raise InputError(validation_message(src, exc)) from None
+
+    deck_text = text
+    if applied or refine != 1:
+        lines = [f"# {k} = {v!r}" for k, v in applied]
+        if refine != 1:
+            lines.append(f"# refine = {refine!r}")
+        deck_text = (text.rstrip("\n") + "\n\n# emuscl overrides, applied before "
+                     "validation:\n" + "\n".join(lines) + "\n")
+    problem = _resolve(deck, src, base_dir, deck_text)
+    if applied:
+        problem = replace(problem, overrides=tuple(applied))
+    if refine != 1:
+        try:
+            problem = problem.with_refine(refine)
+        except InputError:
+            raise InputError(f"{src}: override 'refine': must be an integer >= 1 "
+                             f"(got {refine!r})") from None
+        problem = replace(problem, overrides=problem.overrides + (("refine", refine),))
+    return problem
+
+
+def _resolve_materials(deck: DeckModel, src: str) -> dict[str, mats.Material]:
+    resolved: dict[str, mats.Material] = {}
+    for name, entry in deck.materials.items():
+        where = f"materials.{name}"
+        if isinstance(entry, DerivedMaterialModel):
+            if entry.base not in mats.LIBRARY:
+                raise fail(src, f"{where}.base",
+                            f"unknown built-in material '{entry.base}'"
+                            f"{suggest(entry.base, mats.LIBRARY)} (built-ins: "
+                            f"{', '.join(mats.LIBRARY)})")
+            base = mats.LIBRARY[entry.base]
+            allowed = mats.settable_fields(base.model)
+            changes = {}
+            for key in sorted(entry.model_fields_set - {"base"}):
+                if key not in allowed:
+                    raise fail(src, where,
+                                f"'{key}' is not a field of a {base.model} (base "
+                                f"'{entry.base}'){suggest(key, allowed)}")
+                changes[key] = getattr(entry, key)
+            if "source" not in changes:
+                changed = ", ".join(k for k in changes) or "no fields"
+                changes["source"] = (f"deck: built-in '{entry.base}' with {changed} "
+                                     f"changed; {base.source}")
+            record = mats.derive(base, **changes)
+        else:
+            data = entry.model_dump()
+            model = data.pop("model")
+            record = mats.MODELS[model](**data)
+        try:
+            record.validate()
+        except ValueError as exc:
+            message = str(exc)
+            first = message.split(" ", 1)[0]
+            path = f"{where}.{first}" if first in mats.settable_fields(record.model) else where
+            raise fail(src, path, message) from None
+        resolved[name] = record
+    return resolved
+
+
+def _material_for(name: str, deck_materials: dict, src: str, where: str) -> mats.Material:
+    if name in deck_materials:
+        return deck_materials[name]
+    if name in mats.LIBRARY:
+        return mats.LIBRARY[name]
+    known = list(deck_materials) + [n for n in mats.LIBRARY if n not in deck_materials]
+    raise fail(src, where, f"unknown material '{name}'{suggest(name, known)} "
+                f"(known: {', '.join(known)})")
+
+
+def _resolve_boundary(side: BoundarySideModel, name: str, src: str,
+                      base_dir: Path) -> BoundarySpec:
+    """The boundary at end ``name`` (``left`` or ``right``)."""
+    where = f"boundary.{name}"
+    kind = BoundaryKind(side.type)
+    if kind in PRESCRIBED:
+        if side.value is None and side.table is None:
+            raise fail(src, where, f"type '{side.type}' needs value = ... or "
+                        "table = \"file.csv\"")
+        if side.value is not None and side.table is not None:
+            raise fail(src, where, "give value or table, not both")
+        if side.table is None:
+            return BoundarySpec(kind, value=float(side.value))
+        path, header, data = read_csv(side.table, base_dir, src, f"{where}.table")
+        if header != ["t", "value"]:
+            missing = [c for c in ("t", "value") if c not in header]
+            what = (f"missing column{'s' if len(missing) > 1 else ''} "
+                    f"{', '.join(repr(c) for c in missing)}" if missing else
+                    "columns must be exactly t, value")
+            raise fail(src, f"{where}.table", f"'{side.table}': {what} (header: "
+                        f"{', '.join(header)})")
+        check_increasing(data[:, 0], side.table, "t", src, f"{where}.table")
+        return BoundarySpec(kind, table=data)
+    for key in ("value", "table"):
+        if getattr(side, key) is not None:
+            raise fail(src, f"{where}.{key}", f"not used by type '{side.type}' (only "
+                        "velocity and pressure take a value or table)")
+    return BoundarySpec(kind)
+
+
+def _check_contiguity(rows, rho_ref, src):
+    """InputError unless consecutive layers touch; returns the x extents (or None)."""
+    walked = walk_extents(rows, rho_ref)
+    for i in range(1, len(rows)):
+        coord, a, b, _ = rows[i]
+        cur = walked[i][1]
+        if cur is None:
+            continue
+        scale = max(abs(a), abs(cur), abs(b - a), abs(rows[i - 1][2] - rows[i - 1][1]))
+        if abs(a - cur) <= 1e-9 * scale:
+            continue
+        gap = a - cur
+        kind = "a gap" if gap > 0 else "an overlap"
+        raise fail(src, f"layers[{i}].{coord}",
+                    f"layers[{i}] starts at {coord} = {fmt(a)} m but layers[{i - 1}] ends at "
+                    f"{coord} = {fmt(cur)} m ({kind} of {fmt(abs(gap))} m); consecutive "
+                    "layers must touch")
+    return [ext for ext, _ in walked]
+
+
+def _resolve(deck: DeckModel, src: str, base_dir: Path, deck_text: str) -> Problem:
+    run = deck.run
+    frames = []
+    for i, t in enumerate(run.frames):
+        if not (0.0 < t < run.t_end):
+            raise fail(src, f"run.frames[{i}]", f"must lie in (0, t_end = {fmt(run.t_end)}) "
+                        f"s (got {fmt(t)}); t = 0 and t_end are always written")
+        frames.append(float(t))
+    frames = tuple(sorted(set(frames)))
+
+    left = _resolve_boundary(deck.boundary.left, "left", src, base_dir)
+    right = _resolve_boundary(deck.boundary.right, "right", src, base_dir)
+
+    deck_materials = _resolve_materials(deck, src)
+    messages: list[str] = []  # warnings, issued only once the whole deck is valid
+    used: dict[str, mats.Material] = dict(deck_materials)
+    layers: list[LayerSpec] = []
+    for i, lay in enumerate(deck.layers):
+        where = f"layers[{i}]"
+        material = _material_for(lay.material, deck_materials, src, f"{where}.material")
+        used.setdefault(lay.material, material)
+        if (lay.x is None) == (lay.r is None):
+            raise fail(src, where, "give exactly one of x = [x0, x1] or r = [r0, r1]"
+                        + (" (both given)" if lay.x is not None else ""))
+        coord = Coordinate.X if lay.x is not None else Coordinate.R
+        a, b = (lay.x if lay.x is not None else lay.r)
+        if not b > a:
+            raise fail(src, f"{where}.{coord}", f"must have {coord}0 < {coord}1 (got "
+                        f"[{fmt(a)}, {fmt(b)}])")
+        if (lay.state is None) == (lay.profile is None):
+            raise fail(src, where, "give exactly one of state = {...} or profile = {...}"
+                        + (" (both given)" if lay.state is not None else ""))
+        state = profile = None
+        uniform = lay.state if lay.state is not None else (
+            lay.profile if isinstance(lay.profile, UniformProfileModel) else None)
+        if uniform is not None:
+            swhere = f"{where}.state" if lay.state is not None else f"{where}.profile"
+            resolved = deck_state(material, uniform.rho, uniform.u, uniform.p, src, swhere)
+            if resolved.note:
+                messages.append(f"{src}: {swhere}: {resolved.note}")
+            state = UniformState(resolved.rho, resolved.u, resolved.p)
+        elif isinstance(lay.profile, CJTaylorProfileModel):
+            if material.model != "gas":
+                raise fail(src, f"{where}.profile", f"a cj_taylor_wave profile needs a gas "
+                            f"material ('{lay.material}' is a {material.model})")
+            profile = CJTaylorWave(rho0=lay.profile.rho0, D=lay.profile.D,
+                                   gamma=material.gamma)
+        else:
+            profile = resolve_table_profile(lay.profile, material, coord, (a, b), src,
+                                             f"{where}.profile", base_dir, messages)
+        layers.append(LayerSpec(
+            material=lay.material,
+            x=(float(a), float(b)) if coord == Coordinate.X else None,
+            r=(float(a), float(b)) if coord == Coordinate.R else None,
+            cells=lay.cells,
+            grading=lay.grading,
+            state=state,
+            profile=profile,
+        ))
+
+    extents = _check_contiguity([layer_row(layer) for layer in layers], run.ref_density, src)
+
+    probes = []
+    seen = set()
+    for i, pr in enumerate(deck.probes):
+        where = f"probes[{i}]"
+        if pr.name in seen:
+            raise fail(src, f"{where}.name", f"probe name '{pr.name}' is used twice")
+        seen.add(pr.name)
+        at = pr.at
+        if at.x is not None:
+            if at.layer is not None or at.side is not None:
+                raise fail(src, f"{where}.at", "give either {layer, side} or {x}, not both")
+            if all(ext is not None for ext in extents):
+                lo, hi = extents[0][0], extents[-1][1]
+                if not (lo <= at.x <= hi):
+                    raise fail(src, f"{where}.at.x", f"x = {fmt(at.x)} m lies outside the "
+                                f"layers ({fmt(lo)} .. {fmt(hi)} m)")
+            probes.append(ProbeSpec(pr.name, x=float(at.x)))
+        else:
+            if at.layer is None or at.side is None:
+                raise fail(src, f"{where}.at", "give {layer = i, side = \"left\"|\"right\"} "
+                            "or {x = ...}")
+            if at.layer >= len(layers):
+                raise fail(src, f"{where}.at.layer", f"no layer {at.layer} (the deck has "
+                            f"{len(layers)} layers, indices 0..{len(layers) - 1})")
+            probes.append(ProbeSpec(pr.name, layer=at.layer, side=ProbeSide(at.side)))
+
+    for message in messages:
+        warnings.warn(message, InputWarning, stacklevel=4)
+    return Problem(
+        title=deck.title or Path(src).stem,
+        t_end=float(run.t_end),
+        cfl=float(run.cfl),
+        order=int(run.order),
+        frames=frames,
+        ref_density=float(run.ref_density),
+        vacuum_epsilon=float(run.vacuum_epsilon),
+        boundary_left=left,
+        boundary_right=right,
+        materials=used,
+        layers=tuple(layers),
+        probes=tuple(probes),
+        deck_text=deck_text,
+        deck_path=src,
+    )

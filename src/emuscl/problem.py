@@ -1,0 +1,299 @@
+"""The typed Problem: everything a run needs, resolved and validated (SI units).
+
+:func:`emuscl.deck.parse_deck` builds a :class:`Problem` from a TOML deck; the setup
+(:class:`emuscl.simulation.Setup`), the exact Riemann solution and the views read it.
+Every record is a frozen dataclass; every choice among a fixed set is an enum.
+
+A layer starts either from a :class:`UniformState` (``state``) or from a profile
+(``profile``): the planar CJ Taylor wave (:class:`CJTaylorWave`, Section 6.3) or a
+tabulated profile (:class:`TableProfile`).
+
+Coordinates. A layer gives its extent either in ``x`` (m, at t = 0) or in the mass
+coordinate ``r = (1/rho_ref) int rho dx`` (m). Both coordinates are absolute: at the left
+end of the first layer, ``x`` is that layer's ``x0`` (or 0 when it is given in ``r``) and
+``r`` is its ``r0`` (or 0 when it is given in ``x``). :func:`layer_x_extents` applies this
+convention.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from enum import StrEnum
+from typing import Any, ClassVar, Union
+
+import numpy as np
+
+from . import materials as mats
+from .errors import InputError
+
+__all__ = [
+    "BoundaryKind",
+    "BoundarySpec",
+    "CJTaylorWave",
+    "Coordinate",
+    "LayerSpec",
+    "ProbeSide",
+    "ProbeSpec",
+    "Problem",
+    "ProfileKind",
+    "TableProfile",
+    "UniformState",
+    "is_riemann_deck",
+    "layer_x_extents",
+    "riemann_layers",
+    "walk_extents",
+]
+
+
+class BoundaryKind(StrEnum):
+    """The condition at one end of the domain (DESIGN.md, Section 5)."""
+
+    VACUUM = "vacuum"
+    WALL = "wall"
+    TRANSMISSIVE = "transmissive"
+    VELOCITY = "velocity"
+    PRESSURE = "pressure"
+
+
+#: The boundary kinds that take a prescribed value or table.
+PRESCRIBED = (BoundaryKind.VELOCITY, BoundaryKind.PRESSURE)
+
+
+class ProfileKind(StrEnum):
+    """How a layer's initial state is given."""
+
+    UNIFORM = "uniform"
+    CJ_TAYLOR_WAVE = "cj_taylor_wave"
+    TABLE = "table"
+
+
+class Coordinate(StrEnum):
+    """The coordinate a layer's extent (and a table's first column) is given in."""
+
+    X = "x"
+    R = "r"
+
+
+class ProbeSide(StrEnum):
+    """The end of a layer a probe sits at."""
+
+    LEFT = "left"
+    RIGHT = "right"
+
+
+@dataclass(frozen=True, eq=False)
+class BoundarySpec:
+    """A resolved boundary.
+
+    ``value`` is a constant (m/s or Pa) and ``table`` an ``(n, 2)`` array of (t, value)
+    rows; at most one is set, and only for the :data:`PRESCRIBED` kinds.
+    """
+
+    kind: BoundaryKind
+    value: float | None = None
+    table: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class UniformState:
+    """A uniform state: density (kg/m^3), velocity (m/s), pressure (Pa)."""
+
+    kind: ClassVar[ProfileKind] = ProfileKind.UNIFORM
+
+    rho: float
+    u: float
+    p: float
+
+    def as_dict(self) -> dict[str, float]:
+        """``{"rho", "u", "p"}``, the state argument of :func:`emuscl.riemann.solution.solve`."""
+        return {"rho": self.rho, "u": self.u, "p": self.p}
+
+
+@dataclass(frozen=True)
+class CJTaylorWave:
+    """Detonation products behind a CJ front (Section 6.3, :func:`emuscl.profiles.cj_taylor_wave`):
+    unreacted density ``rho0`` (kg/m^3), detonation speed ``D`` (m/s), the gas's ``gamma``."""
+
+    kind: ClassVar[ProfileKind] = ProfileKind.CJ_TAYLOR_WAVE
+
+    rho0: float
+    D: float
+    gamma: float
+
+
+@dataclass(frozen=True, eq=False)
+class TableProfile:
+    """A tabulated profile: node ``coords`` in ``coord`` (m) and ``rho, u, p`` per node
+    (water rows resolved on the Tait curve (2.7)); ``file`` is the absolute CSV path."""
+
+    kind: ClassVar[ProfileKind] = ProfileKind.TABLE
+
+    file: str
+    coord: Coordinate
+    coords: np.ndarray
+    rho: np.ndarray
+    u: np.ndarray
+    p: np.ndarray
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The columns :func:`emuscl.profiles.table_profile` reads, by name."""
+        return {self.coord: self.coords, "rho": self.rho, "u": self.u, "p": self.p}
+
+
+Profile = Union[CJTaylorWave, TableProfile]
+
+
+@dataclass(frozen=True, eq=False)
+class LayerSpec:
+    """A resolved layer: exactly one of ``x`` and ``r`` (its extent) and exactly one of
+    ``state`` and ``profile`` (a deck's ``profile = {kind = "uniform"}`` is a state)."""
+
+    material: str
+    x: tuple[float, float] | None
+    r: tuple[float, float] | None
+    cells: int
+    grading: float = 1.0
+    state: UniformState | None = None
+    profile: Profile | None = None
+
+
+@dataclass(frozen=True)
+class ProbeSpec:
+    """A probe at ``layer``'s ``side`` end, or at the material point initially at ``x``."""
+
+    name: str
+    layer: int | None = None
+    side: ProbeSide | None = None
+    x: float | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """Everything a run needs, resolved and validated (SI units)."""
+
+    title: str
+    t_end: float
+    cfl: float
+    order: int
+    frames: tuple[float, ...]
+    ref_density: float
+    vacuum_epsilon: float
+    boundary_left: BoundarySpec
+    boundary_right: BoundarySpec
+    materials: dict[str, mats.Material]
+    layers: tuple[LayerSpec, ...]
+    probes: tuple[ProbeSpec, ...] = ()
+    deck_text: str = ""
+    deck_path: str = ""
+    overrides: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def total_cells(self) -> int:
+        return sum(layer.cells for layer in self.layers)
+
+    def material_of(self, layer: int) -> mats.Material:
+        """The material record of layer ``layer``."""
+        return self.materials[self.layers[layer].material]
+
+    def with_refine(self, k: int) -> "Problem":
+        """A copy with every layer's cell count multiplied by ``k`` (``--refine K``)."""
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+            raise InputError(f"{self.deck_path or 'deck'}: refine: must be an integer >= 1 "
+                             f"(got {k!r})")
+        k = int(k)
+        if k == 1:
+            return self
+        layers = tuple(replace(layer, cells=layer.cells * k) for layer in self.layers)
+        return replace(self, layers=layers)
+
+    def with_run(self, order: int | None = None, cfl: float | None = None) -> "Problem":
+        """A copy with the order and/or CFL number replaced (``--order``, ``--cfl``)."""
+        changes: dict[str, Any] = {}
+        if order is not None:
+            if order not in (1, 2) or isinstance(order, bool):
+                raise InputError(f"{self.deck_path or 'deck'}: run.order: must be 1 or 2 "
+                                 f"(got {order!r})")
+            changes["order"] = int(order)
+        if cfl is not None:
+            if not (isinstance(cfl, (int, float)) and 0.0 < cfl <= 1.0):
+                raise InputError(f"{self.deck_path or 'deck'}: run.cfl: must satisfy "
+                                 f"0 < cfl <= 1 (got {cfl!r})")
+            changes["cfl"] = float(cfl)
+        return replace(self, **changes) if changes else self
+
+
+# --------------------------------------------------------------------------------------
+# Layer geometry and Riemann decks
+# --------------------------------------------------------------------------------------
+
+
+def layer_row(layer: LayerSpec) -> tuple[Coordinate, float, float, float | None]:
+    """(coordinate, start, end, uniform density or None) of a layer's extent."""
+    coord, (a, b) = (Coordinate.X, layer.x) if layer.x is not None else (Coordinate.R, layer.r)
+    rho = layer.state.rho if layer.state is not None else None
+    return coord, a, b, rho
+
+
+def walk_extents(rows, rho_ref: float) -> list[tuple[tuple[float, float] | None, float | None]]:
+    """Per layer row of :func:`layer_row`: (x extent or None, where the layer before ends
+    in the row's own coordinate, or None when unknown)."""
+    x_cur: float | None = None
+    r_cur: float | None = None
+    out = []
+    for i, (coord, a, b, rho) in enumerate(rows):
+        if i == 0:
+            x_cur, r_cur = (a, 0.0) if coord == Coordinate.X else (0.0, a)
+        own_cur = x_cur if coord == Coordinate.X else r_cur
+        other_start = r_cur if coord == Coordinate.X else x_cur
+        if rho is not None and other_start is not None:
+            thick = (b - a) * (rho / rho_ref if coord == Coordinate.X else rho_ref / rho)
+            other_end = other_start + thick
+        else:
+            other_end = None
+        if coord == Coordinate.X:
+            ext = (a, b)
+            x_cur, r_cur = b, other_end
+        else:
+            ext = (other_start, other_end) if other_end is not None else None
+            x_cur, r_cur = other_end, b
+        out.append((ext, own_cur))
+    return out
+
+
+def layer_x_extents(problem: Problem) -> list[tuple[float, float] | None]:
+    """Each layer's extent in x at t = 0 where it is known from the deck alone.
+
+    Layers given in ``x`` are returned as given; layers given in ``r`` with a uniform
+    state are converted (thickness ``(r1 - r0) rho_ref / rho``), starting from the end of
+    the layer before (or from x = 0 for the first layer). ``None`` where it is not known
+    (profiles in ``r``, or after such a layer).
+    """
+    rows = [layer_row(layer) for layer in problem.layers]
+    return [ext for ext, _ in walk_extents(rows, problem.ref_density)]
+
+
+def is_riemann_deck(problem: Problem) -> bool:
+    """True for a deck of exactly two (touching) layers with uniform states."""
+    return len(problem.layers) == 2 and all(lay.state is not None for lay in problem.layers)
+
+
+def riemann_layers(
+    problem: Problem,
+) -> tuple[tuple[mats.Material, dict], tuple[mats.Material, dict]]:
+    """``((left material, left state), (right material, right state))`` of a Riemann deck.
+
+    States are ``{"rho", "u", "p"}`` in SI. Raises :class:`InputError` for any other deck.
+    """
+    src = problem.deck_path or "deck"
+    if len(problem.layers) != 2:
+        raise InputError(f"{src}: layers: a Riemann deck has exactly two layers "
+                         f"(this one has {len(problem.layers)})")
+    for i, layer in enumerate(problem.layers):
+        if layer.state is None:
+            raise InputError(f"{src}: layers[{i}]: a Riemann deck needs uniform states "
+                             f"(this layer has a '{layer.profile.kind}' profile)")
+    left, right = problem.layers
+    return (
+        (problem.materials[left.material], left.state.as_dict()),
+        (problem.materials[right.material], right.state.as_dict()),
+    )
