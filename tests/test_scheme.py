@@ -133,7 +133,7 @@ def test_no_oscillations_next_to_shocks(name):
     r = riemann_errors(paper_problem(name), order=2, refine=3)
     exact = r["exact"]
     p = r["ds"].p[-1].values
-    states = [exact.p_star] + [lay.state["p"] for lay in paper_problem(name).layers]
+    states = [exact.p_star] + [lay.state.p for lay in paper_problem(name).layers]
     lo, hi = min(states), max(states)
     jump = hi - lo
     assert p.max() <= hi + 0.03 * jump
@@ -163,8 +163,8 @@ def test_mirror_symmetry_of_problem_I():
     problem = paper_problem("riemann_I")
     left, right = problem.layers
     flipped = replace(problem, layers=(
-        replace(right, x=(-right.x[1], -right.x[0]), state={**right.state, "u": -right.state["u"]}),
-        replace(left, x=(-left.x[1], -left.x[0]), state={**left.state, "u": -left.state["u"]}),
+        replace(right, x=(-right.x[1], -right.x[0]), state=replace(right.state, u=-right.state.u)),
+        replace(left, x=(-left.x[1], -left.x[0]), state=replace(left.state, u=-left.state.u)),
     ))
     a = Simulation(problem)
     b = Simulation(flipped)

@@ -305,11 +305,10 @@ def parse_sweep(text: str, source: str, base_dir: str | os.PathLike) -> Sweep:
 
     # each path alone first, so a bad path is named once, by its parameter (the values
     # are checked together, case by case, below: zip sweeps may move layers together)
-    from . import deck as deck_module
+    from .deck.overrides import apply_override
 
-    apply_override = getattr(deck_module, "_apply_override", None)
     for i, p in enumerate(parameters):
-        if apply_override is None or p.path == "refine":
+        if p.path == "refine":
             break
         try:
             apply_override(tomllib.loads(deck_text), p.path, p.values[0], deck_source)

@@ -781,7 +781,7 @@ def _riemann_body(sec: Section) -> None:
         st = layer.state
         rows.append([("left" if i == 0 else "right"), layer.material,
                      f"[{_fmt(layer.x[0], 4)}, {_fmt(layer.x[1], 4)}]", layer.cells,
-                     _fmt(st["rho"], 6), _fmt(st["u"], 6), _fmt(st["p"], 6)])
+                     _fmt(st.rho, 6), _fmt(st.u, 6), _fmt(st.p, 6)])
     lines += _table(["side", "material", "x (m)", "cells", "ρ (kg/m³)", "u (m/s)", "p (Pa)"],
                     rows)
     lines.append("")
@@ -914,8 +914,8 @@ def _momentum_balance(problem, ds) -> float:
     dm = ds.dr.values * problem.ref_density
     u0 = ds.u[0].values
     m0 = float(np.sum(u0 * dm))
-    p_left = float(problem.layers[0].state["p"])
-    p_right = float(problem.layers[-1].state["p"])
+    p_left = float(problem.layers[0].state.p)
+    p_right = float(problem.layers[-1].state.p)
     t = ds.t_step.values
     expected = m0 + (p_left - p_right) * t
     scale = float(np.sum(np.abs(u0) * dm)) + abs(p_left - p_right) * problem.t_end
@@ -1017,7 +1017,7 @@ def section_62(examples: Path, directory: Path | None, figures: bool = True,
     fine = problem.with_refine(3)
     sim = Simulation(fine)
     ds = sim.run(None, progress=False)
-    hel = side_state(mats.pack([rock]), 0, 1.0 / rock.rho_a, problem.layers[2].state["p"])[S_P2]
+    hel = side_state(mats.pack([rock]), 0, 1.0 / rock.rho_a, problem.layers[2].state.p)[S_P2]
     frame = int(np.argmin(np.abs(ds.time.values - 4.97e-4)))
     p_rock = ds.p[frame].values[ds.layer.values == 2]
     plateau = p_rock[np.abs(p_rock / hel - 1.0) < 0.1]
@@ -1027,9 +1027,9 @@ def section_62(examples: Path, directory: Path | None, figures: bool = True,
     sec.add(check(name, "precursor plateau at the Hugoniot elastic limit",
                   100 * (median / hel - 1.0), "within", (0.0, 2.0), unit="%",
                   expectation=f"median within 2 % of the HEL {hel:.4g} Pa (2.5c)"))
-    state_w = dict(problem.layers[0].state)
-    exact = solve((water, {"u": state_w["u"], "p": state_w["p"]}),
-                  (rock, dict(problem.layers[2].state)))
+    state_w = problem.layers[0].state
+    exact = solve((water, {"u": state_w.u, "p": state_w.p}),
+                  (rock, problem.layers[2].state.as_dict()))
     kinds = sorted(w["kind"] for w in exact.waves if w["side"] == "right")
     sec.add(check(name, "exact water|rock problem: precursor + plastic shock in the rock",
                   kinds == ["elastic_shock", "plastic_shock"], "is", True,

@@ -103,23 +103,24 @@ def parse_deck(
 
 
 def _resolve_materials(deck: DeckModel, src: str) -> dict[str, mats.Material]:
+    """The deck's ``[materials]`` as validated records, by name."""
     resolved: dict[str, mats.Material] = {}
     for name, entry in deck.materials.items():
         where = f"materials.{name}"
         if isinstance(entry, DerivedMaterialModel):
             if entry.base not in mats.LIBRARY:
                 raise fail(src, f"{where}.base",
-                            f"unknown built-in material '{entry.base}'"
-                            f"{suggest(entry.base, mats.LIBRARY)} (built-ins: "
-                            f"{', '.join(mats.LIBRARY)})")
+                           f"unknown built-in material '{entry.base}'"
+                           f"{suggest(entry.base, mats.LIBRARY)} (built-ins: "
+                           f"{', '.join(mats.LIBRARY)})")
             base = mats.LIBRARY[entry.base]
             allowed = mats.settable_fields(base.model)
             changes = {}
             for key in sorted(entry.model_fields_set - {"base"}):
                 if key not in allowed:
                     raise fail(src, where,
-                                f"'{key}' is not a field of a {base.model} (base "
-                                f"'{entry.base}'){suggest(key, allowed)}")
+                               f"'{key}' is not a field of a {base.model} (base "
+                               f"'{entry.base}'){suggest(key, allowed)}")
                 changes[key] = getattr(entry, key)
             if "source" not in changes:
                 changed = ", ".join(k for k in changes) or "no fields"
@@ -142,13 +143,14 @@ def _resolve_materials(deck: DeckModel, src: str) -> dict[str, mats.Material]:
 
 
 def _material_for(name: str, deck_materials: dict, src: str, where: str) -> mats.Material:
+    """The record a layer's ``material = name`` means: the deck's, else the built-in."""
     if name in deck_materials:
         return deck_materials[name]
     if name in mats.LIBRARY:
         return mats.LIBRARY[name]
     known = list(deck_materials) + [n for n in mats.LIBRARY if n not in deck_materials]
     raise fail(src, where, f"unknown material '{name}'{suggest(name, known)} "
-                f"(known: {', '.join(known)})")
+               f"(known: {', '.join(known)})")
 
 
 def _resolve_boundary(side: BoundarySideModel, name: str, src: str,
@@ -159,7 +161,7 @@ def _resolve_boundary(side: BoundarySideModel, name: str, src: str,
     if kind in PRESCRIBED:
         if side.value is None and side.table is None:
             raise fail(src, where, f"type '{side.type}' needs value = ... or "
-                        "table = \"file.csv\"")
+                       "table = \"file.csv\"")
         if side.value is not None and side.table is not None:
             raise fail(src, where, "give value or table, not both")
         if side.table is None:
@@ -171,13 +173,13 @@ def _resolve_boundary(side: BoundarySideModel, name: str, src: str,
                     f"{', '.join(repr(c) for c in missing)}" if missing else
                     "columns must be exactly t, value")
             raise fail(src, f"{where}.table", f"'{side.table}': {what} (header: "
-                        f"{', '.join(header)})")
+                       f"{', '.join(header)})")
         check_increasing(data[:, 0], side.table, "t", src, f"{where}.table")
         return BoundarySpec(kind, table=data)
     for key in ("value", "table"):
         if getattr(side, key) is not None:
             raise fail(src, f"{where}.{key}", f"not used by type '{side.type}' (only "
-                        "velocity and pressure take a value or table)")
+                       "velocity and pressure take a value or table)")
     return BoundarySpec(kind)
 
 
@@ -195,19 +197,20 @@ def _check_contiguity(rows, rho_ref, src):
         gap = a - cur
         kind = "a gap" if gap > 0 else "an overlap"
         raise fail(src, f"layers[{i}].{coord}",
-                    f"layers[{i}] starts at {coord} = {fmt(a)} m but layers[{i - 1}] ends at "
-                    f"{coord} = {fmt(cur)} m ({kind} of {fmt(abs(gap))} m); consecutive "
-                    "layers must touch")
+                   f"layers[{i}] starts at {coord} = {fmt(a)} m but layers[{i - 1}] ends at "
+                   f"{coord} = {fmt(cur)} m ({kind} of {fmt(abs(gap))} m); consecutive "
+                   "layers must touch")
     return [ext for ext, _ in walked]
 
 
 def _resolve(deck: DeckModel, src: str, base_dir: Path, deck_text: str) -> Problem:
+    """Stage 2: the Problem of a validated deck (module docstring)."""
     run = deck.run
     frames = []
     for i, t in enumerate(run.frames):
         if not (0.0 < t < run.t_end):
             raise fail(src, f"run.frames[{i}]", f"must lie in (0, t_end = {fmt(run.t_end)}) "
-                        f"s (got {fmt(t)}); t = 0 and t_end are always written")
+                       f"s (got {fmt(t)}); t = 0 and t_end are always written")
         frames.append(float(t))
     frames = tuple(sorted(set(frames)))
 
@@ -224,15 +227,15 @@ def _resolve(deck: DeckModel, src: str, base_dir: Path, deck_text: str) -> Probl
         used.setdefault(lay.material, material)
         if (lay.x is None) == (lay.r is None):
             raise fail(src, where, "give exactly one of x = [x0, x1] or r = [r0, r1]"
-                        + (" (both given)" if lay.x is not None else ""))
+                       + (" (both given)" if lay.x is not None else ""))
         coord = Coordinate.X if lay.x is not None else Coordinate.R
         a, b = (lay.x if lay.x is not None else lay.r)
         if not b > a:
             raise fail(src, f"{where}.{coord}", f"must have {coord}0 < {coord}1 (got "
-                        f"[{fmt(a)}, {fmt(b)}])")
+                       f"[{fmt(a)}, {fmt(b)}])")
         if (lay.state is None) == (lay.profile is None):
             raise fail(src, where, "give exactly one of state = {...} or profile = {...}"
-                        + (" (both given)" if lay.state is not None else ""))
+                       + (" (both given)" if lay.state is not None else ""))
         state = profile = None
         uniform = lay.state if lay.state is not None else (
             lay.profile if isinstance(lay.profile, UniformProfileModel) else None)
@@ -245,12 +248,12 @@ def _resolve(deck: DeckModel, src: str, base_dir: Path, deck_text: str) -> Probl
         elif isinstance(lay.profile, CJTaylorProfileModel):
             if material.model != "gas":
                 raise fail(src, f"{where}.profile", f"a cj_taylor_wave profile needs a gas "
-                            f"material ('{lay.material}' is a {material.model})")
+                           f"material ('{lay.material}' is a {material.model})")
             profile = CJTaylorWave(rho0=lay.profile.rho0, D=lay.profile.D,
                                    gamma=material.gamma)
         else:
             profile = resolve_table_profile(lay.profile, material, coord, (a, b), src,
-                                             f"{where}.profile", base_dir, messages)
+                                            f"{where}.profile", base_dir, messages)
         layers.append(LayerSpec(
             material=lay.material,
             x=(float(a), float(b)) if coord == Coordinate.X else None,
@@ -278,15 +281,15 @@ def _resolve(deck: DeckModel, src: str, base_dir: Path, deck_text: str) -> Probl
                 lo, hi = extents[0][0], extents[-1][1]
                 if not (lo <= at.x <= hi):
                     raise fail(src, f"{where}.at.x", f"x = {fmt(at.x)} m lies outside the "
-                                f"layers ({fmt(lo)} .. {fmt(hi)} m)")
+                               f"layers ({fmt(lo)} .. {fmt(hi)} m)")
             probes.append(ProbeSpec(pr.name, x=float(at.x)))
         else:
             if at.layer is None or at.side is None:
                 raise fail(src, f"{where}.at", "give {layer = i, side = \"left\"|\"right\"} "
-                            "or {x = ...}")
+                           "or {x = ...}")
             if at.layer >= len(layers):
                 raise fail(src, f"{where}.at.layer", f"no layer {at.layer} (the deck has "
-                            f"{len(layers)} layers, indices 0..{len(layers) - 1})")
+                           f"{len(layers)} layers, indices 0..{len(layers) - 1})")
             probes.append(ProbeSpec(pr.name, layer=at.layer, side=ProbeSide(at.side)))
 
     for message in messages:

@@ -20,7 +20,7 @@ __all__ = ["check_increasing", "read_csv", "resolve_table_profile"]
 
 
 def read_csv(file: str, base_dir: Path, src: str, where: str,
-              min_rows: int = 1) -> tuple[Path, list[str], np.ndarray]:
+             min_rows: int = 1) -> tuple[Path, list[str], np.ndarray]:
     path = (base_dir / file).resolve() if not Path(file).is_absolute() else Path(file)
     if not path.is_file():
         raise fail(src, where, f"cannot read '{file}': no such file (looked in {path})")
@@ -38,18 +38,18 @@ def read_csv(file: str, base_dir: Path, src: str, where: str,
         cells = [c.strip() for c in line.split(",")]
         if len(cells) != len(header):
             raise fail(src, where, f"'{file}' line {lineno}: {len(cells)} values, the "
-                        f"header has {len(header)} columns")
+                       f"header has {len(header)} columns")
         try:
             values = [float(c) for c in cells]
         except ValueError:
             raise fail(src, where, f"'{file}' line {lineno}: not a number in "
-                        f"{line.strip()!r}") from None
+                       f"{line.strip()!r}") from None
         if not all(math.isfinite(v) for v in values):
             raise fail(src, where, f"'{file}' line {lineno}: non-finite value")
         data.append(values)
     if len(data) < min_rows:
         raise fail(src, where, f"'{file}' needs at least {min_rows} data "
-                    f"row{'s' if min_rows > 1 else ''} (has {len(data)})")
+                   f"row{'s' if min_rows > 1 else ''} (has {len(data)})")
     return path, header, np.asarray(data, dtype=float)
 
 
@@ -58,7 +58,7 @@ def check_increasing(values: np.ndarray, file: str, column: str, src: str, where
     if values.size > 1 and not np.all(np.diff(values) > 0):
         bad = int(np.argmax(np.diff(values) <= 0)) + 1
         raise fail(src, where, f"'{file}': column {column} must increase strictly (row "
-                    f"{bad + 1} of the data)")
+                   f"{bad + 1} of the data)")
 
 
 def resolve_table_profile(prof: TableProfileModel, material: mats.Material, coord: Coordinate,
@@ -72,15 +72,15 @@ def resolve_table_profile(prof: TableProfileModel, material: mats.Material, coor
     first = header[0]
     if first not in ("x", "r"):
         raise fail(src, fwhere, f"'{file}': the first column must be x or r (got "
-                    f"'{first}')")
+                   f"'{first}')")
     if first != coord:
         raise fail(src, fwhere, f"'{file}': the first column is {first} but the layer is "
-                    f"given in {coord}")
+                   f"given in {coord}")
     rest = header[1:]
     for col in rest:
         if col not in ("rho", "u", "p"):
             raise fail(src, fwhere, f"'{file}': unknown column '{col}'"
-                        f"{suggest(col, ('rho', 'u', 'p'))} (columns: {first}, rho, u, p)")
+                       f"{suggest(col, ('rho', 'u', 'p'))} (columns: {first}, rho, u, p)")
     if len(set(header)) != len(header):
         raise fail(src, fwhere, f"'{file}': repeated column in the header")
     needed = ["u"] + (["rho", "p"] if material.model != "water" else [])
@@ -89,9 +89,9 @@ def resolve_table_profile(prof: TableProfileModel, material: mats.Material, coor
         missing.append("p")
     if missing:
         raise fail(src, fwhere, f"'{file}': missing column"
-                    f"{'s' if len(missing) > 1 else ''} {', '.join(repr(c) for c in missing)}"
-                    f" (header: {', '.join(header)}; a {material.model} table has "
-                    f"{first}, " + ("rho, u, p)" if material.model != "water" else
+                   f"{'s' if len(missing) > 1 else ''} {', '.join(repr(c) for c in missing)}"
+                   f" (header: {', '.join(header)}; a {material.model} table has "
+                   f"{first}, " + ("rho, u, p)" if material.model != "water" else
                                     "u and p or rho)"))
     col = {name: data[:, i] for i, name in enumerate(header)}
     coords = col[first]
@@ -100,13 +100,13 @@ def resolve_table_profile(prof: TableProfileModel, material: mats.Material, coor
     tol = 1e-9 * max(abs(a), abs(b), b - a)
     if coords[0] > a + tol or coords[-1] < b - tol:
         raise fail(src, fwhere, f"'{file}': the table covers {first} = {fmt(coords[0])} .. "
-                    f"{fmt(coords[-1])} m but the layer spans {fmt(a)} .. {fmt(b)} m")
+                   f"{fmt(coords[-1])} m but the layer spans {fmt(a)} .. {fmt(b)} m")
     if "rho" in col and not np.all(col["rho"] > 0):
         row = int(np.argmax(~(col["rho"] > 0))) + 1
         raise fail(src, fwhere, f"'{file}': rho must be > 0 (data row {row})")
     if material.model == "water" and "rho" in col and "p" in col:
         raise fail(src, fwhere, f"'{file}': give a p or a rho column for water, not both "
-                    "(the other follows from the Tait equation)")
+                   "(the other follows from the Tait equation)")
     n = coords.size
     rho_out, u_out, p_out = np.empty(n), np.empty(n), np.empty(n)
     notes = []
