@@ -183,6 +183,33 @@ def test_state_within_margin_is_put_on_the_yield_line(tmp_path):
     assert tau == pytest.approx(steel.Y / 2, rel=1e-9)
 
 
+def test_deck_and_riemann_solve_resolve_states_by_one_rule(tmp_path):
+    """emuscl.states is the one rule: the deck and riemann.solve put the same state on the
+    same yield line, and refuse the same state just beyond the margin."""
+    from emuscl import eos
+    from emuscl.riemann.solution import solve
+    from emuscl.states import YIELD_MARGIN
+
+    with pytest.warns(InputWarning):
+        problem = parse(RIEMANN_I, tmp_path)
+    (steel, state), right = riemann_layers(problem)
+    given = {**state, "rho": 8046.83}
+    with pytest.warns(InputWarning, match="yield line"):
+        solution = solve((steel, given), right)
+    assert solution._kernel_args[2] == 1.0 / state["rho"]  # V of the left state
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the resolved state is on the yield line already
+        solve((steel, state), right)
+    # a density whose shear exceeds Y/2 by twice the margin
+    params = mats.pack([steel])
+    w_edge = state["p"] - 2.0 * steel.Y / 3.0 * (1.0 + 2.0 * YIELD_MARGIN)
+    beyond = 1.0 / float(eos.water_volume(params, 0, w_edge))
+    with pytest.raises(ValueError, match="yield surface"):
+        solve((steel, {**state, "rho": beyond}), right)
+    expect_error(RIEMANN_I.replace("rho = 8046.83", f"rho = {beyond!r}"), tmp_path,
+                 "layers[0].state", "yield surface")
+
+
 def test_state_beyond_yield_is_an_error(tmp_path):
     text = MINIMAL.replace('material = "air"', 'material = "steel"').replace(
         "state = { rho = 1.2, u = 0.0, p = 1.0e5 }", "state = { rho = 7800.0, u = 0.0, p = 5.0e9 }"
