@@ -14,6 +14,9 @@ Kernels never see these records: :func:`pack` turns a sequence of materials into
 float64 table ``params[row, column]`` whose column indices are the module constants
 below, with the phase code in column ``PHASE``. Vacuum is the row ``-1``.
 
+The admissible range of each parameter is in :data:`BOUNDS`, read both by the records'
+``validate`` and by the deck's fields (:mod:`emuscl.deck.models`).
+
 All values are SI: densities kg/m^3, pressures and moduli Pa, K in s.
 """
 

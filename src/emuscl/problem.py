@@ -31,7 +31,9 @@ __all__ = [
     "BoundarySpec",
     "CJTaylorWave",
     "Coordinate",
+    "LayerProfile",
     "LayerSpec",
+    "PRESCRIBED",
     "ProbeSide",
     "ProbeSpec",
     "Problem",
@@ -39,6 +41,7 @@ __all__ = [
     "TableProfile",
     "UniformState",
     "is_riemann_deck",
+    "layer_row",
     "layer_x_extents",
     "riemann_layers",
     "walk_extents",
@@ -140,7 +143,8 @@ class TableProfile:
         return {self.coord: self.coords, "rho": self.rho, "u": self.u, "p": self.p}
 
 
-Profile = Union[CJTaylorWave, TableProfile]
+#: The non-uniform initial profiles of a layer.
+LayerProfile = Union[CJTaylorWave, TableProfile]
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,7 +158,7 @@ class LayerSpec:
     cells: int
     grading: float = 1.0
     state: UniformState | None = None
-    profile: Profile | None = None
+    profile: LayerProfile | None = None
 
 
 @dataclass(frozen=True)
