@@ -10,13 +10,13 @@ kind :data:`OPENING` opens the vacuum at its node, any other kind closes it.
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 from typing import Callable, Iterable
 
 import numpy as np
 
+from .deck.messages import suggest
 from .errors import InputError
 from .scheme.nodekinds import BOUNDARY, CAVITATION, INTERFACE, OTHER, SPALL, classify_nodes
 
@@ -249,7 +249,7 @@ def velocity_pullback(u, tolerance: float = PULLBACK_TOLERANCE) -> float:
 
 def probe_solid(problem, probe_name: str, where: str):
     """The (layer index, material) of a probe whose layer is a solid; else InputError."""
-    from .deck import layer_x_extents
+    from .problem import layer_x_extents
 
     probe = next(p for p in problem.probes if p.name == probe_name)
     layer = probe.layer
@@ -271,7 +271,7 @@ def probe_solid(problem, probe_name: str, where: str):
 def riemann_states(problem):
     """``((left material, left state), (right material, right state))`` of a Riemann deck
     (two layers with uniform states), None for any other deck."""
-    from .deck import is_riemann_deck, riemann_layers
+    from .problem import is_riemann_deck, riemann_layers
 
     if not is_riemann_deck(problem):
         return None
@@ -296,7 +296,7 @@ def compute_metrics(ds, problem, metrics: Iterable[str], *, run_time: float = ma
     for name in metrics:
         kind, _, probe = name.partition(":")
         if kind not in METRICS:
-            raise InputError(f"unknown metric '{kind}'{_suggest(kind, METRICS)}")
+            raise InputError(f"unknown metric '{kind}'{suggest(kind, METRICS)}")
         value = _METRIC_FUNCTIONS[kind](ds, problem, probe or None, run_time)
         out[name] = float(value)
     return out
@@ -392,8 +392,3 @@ _METRIC_FUNCTIONS: dict[str, Callable] = {
     "step_count": _m_step_count,
 }
 assert set(_METRIC_FUNCTIONS) == set(METRICS)
-
-
-def _suggest(word: str, candidates) -> str:
-    close = difflib.get_close_matches(str(word), [str(c) for c in candidates], n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""

@@ -38,7 +38,8 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import METRICS, _suggest, probe_solid
+from ..analysis import METRICS, probe_solid
+from ..deck.messages import suggest
 from ..errors import InputError, InputWarning
 
 MODES = ("grid", "zip")
@@ -150,7 +151,7 @@ def parse_sweep(text: str, source: str, base_dir: str | os.PathLike) -> Sweep:
     for key in raw:
         if key not in _TOP_KEYS:
             raise InputError(f"{source}: unknown key '{key}' at the top level"
-                             f"{_suggest(key, _TOP_KEYS)}")
+                             f"{suggest(key, _TOP_KEYS)}")
 
     base = raw.get("base")
     if not isinstance(base, str) or not base:
@@ -171,7 +172,7 @@ def parse_sweep(text: str, source: str, base_dir: str | os.PathLike) -> Sweep:
     mode = raw.get("mode", "grid")
     if mode not in MODES:
         raise InputError(f"{source}: mode: must be 'grid' or 'zip' (got {mode!r})"
-                         f"{_suggest(str(mode), MODES)}")
+                         f"{suggest(str(mode), MODES)}")
     title = raw.get("title", "")
     if not isinstance(title, str):
         raise InputError(f"{source}: title: must be a string (got {title!r})")
@@ -209,11 +210,10 @@ def parse_sweep(text: str, source: str, base_dir: str | os.PathLike) -> Sweep:
 
     # each path alone first, so a bad path is named once, by its parameter (the values
     # are checked together, case by case, below: zip sweeps may move layers together)
-    from .. import deck as deck_module
+    from ..deck.overrides import apply_override
 
-    apply_override = getattr(deck_module, "_apply_override", None)
     for i, p in enumerate(parameters):
-        if apply_override is None or p.path == "refine":
+        if p.path == "refine":
             break
         try:
             apply_override(tomllib.loads(deck_text), p.path, p.values[0], deck_source)
@@ -256,7 +256,7 @@ def _parse_parameters(entries, src) -> list[Parameter]:
         where = f"{src}: parameters[{i}]"
         for key in entry:
             if key not in _PARAMETER_KEYS:
-                raise InputError(f"{where}: unknown key '{key}'{_suggest(key, _PARAMETER_KEYS)}")
+                raise InputError(f"{where}: unknown key '{key}'{suggest(key, _PARAMETER_KEYS)}")
         name = entry.get("name")
         if not isinstance(name, str) or not _NAME.match(name):
             raise InputError(f"{where}.name: " + ("required key is missing" if name is None
@@ -349,14 +349,14 @@ def _parse_metrics(entries, default_probe, src, problem) -> list[Metric]:
     probes = [p.name for p in problem.probes]
     if default_probe is not None and default_probe not in probes:
         raise InputError(f"{src}: probe: the deck has no probe '{default_probe}'"
-                         f"{_suggest(default_probe, probes)}"
+                         f"{suggest(default_probe, probes)}"
                          f" (probes: {', '.join(probes) or 'none'})")
     out: list[Metric] = []
     for i, entry in enumerate(entries):
         where = f"{src}: metrics[{i}]"
         kind, _, probe = entry.partition(":")
         if kind not in METRICS:
-            raise InputError(f"{where}: unknown metric '{kind}'{_suggest(kind, METRICS)} "
+            raise InputError(f"{where}: unknown metric '{kind}'{suggest(kind, METRICS)} "
                              f"(metrics: {', '.join(METRICS)})")
         needs_probe = METRICS[kind][2]
         if probe and not needs_probe:
@@ -369,7 +369,7 @@ def _parse_metrics(entries, default_probe, src, problem) -> list[Metric]:
                                  f"set probe = \"NAME\" (probes: {', '.join(probes) or 'none'})")
             if probe not in probes:
                 raise InputError(f"{where}: the deck has no probe '{probe}'"
-                                 f"{_suggest(probe, probes)} (probes: "
+                                 f"{suggest(probe, probes)} (probes: "
                                  f"{', '.join(probes) or 'none'})")
             if kind == "spall_strength":
                 probe_solid(problem, probe, where)

@@ -24,8 +24,8 @@ def _momentum_balance(problem, ds) -> float:
     dm = ds.dr.values * problem.ref_density
     u0 = ds.u[0].values
     m0 = float(np.sum(u0 * dm))
-    p_left = float(problem.layers[0].state["p"])
-    p_right = float(problem.layers[-1].state["p"])
+    p_left = float(problem.layers[0].state.p)
+    p_right = float(problem.layers[-1].state.p)
     t = ds.t_step.values
     expected = m0 + (p_left - p_right) * t
     scale = float(np.sum(np.abs(u0) * dm)) + abs(p_left - p_right) * problem.t_end

@@ -150,8 +150,8 @@ def _riemann_body(sec: Section) -> None:
         st = layer.state
         rows.append([("left" if i == 0 else "right"), layer.material,
                      f"[{format_value(layer.x[0], 4)}, {format_value(layer.x[1], 4)}]",
-                     layer.cells, format_value(st["rho"], 6), format_value(st["u"], 6),
-                     format_value(st["p"], 6)])
+                     layer.cells, format_value(st.rho, 6), format_value(st.u, 6),
+                     format_value(st.p, 6)])
     lines += markdown_table(["side", "material", "x (m)", "cells", "ρ (kg/m³)", "u (m/s)",
                             "p (Pa)"], rows)
     lines.append("")
