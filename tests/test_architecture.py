@@ -33,8 +33,10 @@ def _modules() -> dict[str, Path]:
     return {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
 
 
-def _imports(name: str, path: Path, known: set[str]) -> tuple[set[str], set[str]]:
-    """(emuscl modules, top-level external packages) that ``path`` imports anywhere."""
+def _imports(name: str, path: Path, known: set[str], with_parents: bool
+             ) -> tuple[set[str], set[str]]:
+    """(emuscl modules, top-level external packages) that ``path`` imports anywhere;
+    ``with_parents``: also the module's own package, whose ``__init__`` runs first."""
     tree = ast.parse(path.read_text(), str(path))
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     internal, external = set(), set()
@@ -62,16 +64,19 @@ def _imports(name: str, path: Path, known: set[str]) -> tuple[set[str], set[str]
             for alias in node.names:
                 full = f"{module}.{alias.name}"
                 add(full if full in known else module)
+    parent = name.rpartition(".")[0]
+    if with_parents and parent and parent != "emuscl":
+        internal.add(parent)
     internal.discard(name)
     return internal, external
 
 
-def _graph():
+def _graph(with_parents: bool = False):
     modules = _modules()
     known = set(modules)
     edges, external = {}, {}
     for name, path in modules.items():
-        edges[name], external[name] = _imports(name, path, known)
+        edges[name], external[name] = _imports(name, path, known, with_parents)
     return modules, edges, external
 
 
@@ -98,7 +103,7 @@ def test_no_import_cycle():
 
 
 def test_kernel_modules_reach_no_io_plot_or_cli_library():
-    modules, edges, external = _graph()
+    modules, edges, external = _graph(with_parents=True)
     offenders = {}
     for name, path in modules.items():
         if "@njit" not in path.read_text():
