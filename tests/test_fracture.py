@@ -97,8 +97,11 @@ def test_rock_plastic_shock_matches_exact_water_rock_problem(water_rock_air):
     problem, sim, ds = water_rock_air
     exact = solve((mats.LIBRARY["water"], {"u": 18.8852, "p": 28877500.0}),
                   (mats.LIBRARY["rock"], {"rho": 2300.0, "u": 0.0, "p": 101325.0}))
-    kinds = [w["kind"] for w in exact.waves if w["side"] == "right"]
-    assert kinds == ["plastic_shock", "elastic_shock"] or sorted(kinds) == ["elastic_shock", "plastic_shock"]
+    right = [w for w in exact.waves if w["side"] == "right"]
+    # the waves in the rock in order of position: the plastic shock, then its faster
+    # elastic precursor at the Hugoniot elastic limit (3.7)
+    assert [w["kind"] for w in right] == ["plastic_shock", "elastic_shock"]
+    assert 0.0 < right[0]["speed"] < right[1]["speed"]
     frame = int(np.argmin(np.abs(ds.time.values - 4.97e-4)))
     p_rock = ds.p[frame].values[ds.layer.values == 2]
     assert np.median(p_rock[:15]) == pytest.approx(exact.p_star, rel=0.02)
@@ -209,13 +212,13 @@ def test_explosion_mesh_refinement_keeps_onset_times():
 
 
 def test_narrow_open_vacuum_does_not_stall_the_step():
-    """The explosion example with 80 extra frames (as `emuscl verify` runs it).
+    """The explosion example with 80 extra frames (as `emuscl verify` runs it) ends.
 
-    Kernel bug (step.py, interior_derivatives): a cracked node whose vacuum the Riemann
-    problem kept open while it was narrower than epsilon (its gap at -epsilon/4 after a
-    closing step) kept the GRP accelerations (4.6) of its borders; over the CFL step they
-    closed it, so (5.12) cut every step to ~1e-17 s and the run never ended. Those
-    borders now move at their star velocities, which open the vacuum.
+    Its extra frames shorten steps so that a cracked node's vacuum, kept open by the
+    Riemann problem while narrower than epsilon, sits at a gap of -epsilon/4 after a
+    closing step. The borders of such a vacuum move at their star velocities
+    (:func:`emuscl.scheme.step.solve_interior_nodes`): with the GRP accelerations (4.6)
+    they would close it within the CFL step, and (5.12) would cut every step to ~1e-17 s.
     """
     from emuscl.verify import _with_frames
 
@@ -223,5 +226,5 @@ def test_narrow_open_vacuum_does_not_stall_the_step():
     sim = Simulation(problem)
     ds = sim.run(None, progress=False, max_steps=40_000)
     assert float(ds.time[-1]) == pytest.approx(problem.t_end, rel=1e-12)
-    # without the extra frames the run takes about 15,600 steps; the stall took millions
+    # the run needs about 15,600 steps; a stalled one would need millions
     assert sim.steps < 20_000

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from emuscl.deck import load_deck, parse_deck
+from emuscl.scheme.grid import EVENT_CLOSE, EVENT_OPEN, N_PS, N_USP, NI_CRACKED
 from emuscl.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,6 +29,13 @@ def sod(decks, n, t_end=0.2):
     return text.replace("t_end = 0.2", f"t_end = {t_end!r}")
 
 
+def driven_sod(decks, n):
+    """Sod's tube between a piston (velocity boundary) and a pressure boundary."""
+    text = decks["sod"].format(n=n, left="wall", right="wall")
+    text = text.replace('left = { type = "wall" }', 'left = { type = "velocity", value = 0.3 }')
+    return text.replace('right = { type = "wall" }', 'right = { type = "pressure", value = 0.2 }')
+
+
 def _run(problem, threads, monkeypatch, max_steps=None):
     monkeypatch.setenv("EMUSCL_THREADS", str(threads))
     sim = Simulation(problem)
@@ -35,10 +43,13 @@ def _run(problem, threads, monkeypatch, max_steps=None):
     return sim
 
 
-@pytest.mark.parametrize("problem", ["sod", "explosion"])
+@pytest.mark.parametrize("problem", ["sod", "driven_sod", "explosion"])
 def test_two_threads_give_the_serial_bits(problem, monkeypatch, decks):
     if problem == "sod":
         deck = parse_deck(sod(decks, 300), "sod.toml", ROOT)
+        steps = None
+    elif problem == "driven_sod":  # the velocity and pressure boundary nodes
+        deck = parse_deck(driven_sod(decks, 300), "driven_sod.toml", ROOT)
         steps = None
     else:  # fracture, cavitation, vacuum opening and closing
         with warnings.catch_warnings():
@@ -52,8 +63,12 @@ def test_two_threads_give_the_serial_bits(problem, monkeypatch, decks):
     np.testing.assert_array_equal(serial.grid.node_f, parallel.grid.node_f)
     np.testing.assert_array_equal(serial.grid.node_i, parallel.grid.node_i)
     assert serial.events == parallel.events
-    if problem == "explosion":
-        assert serial.events  # the comparison covered vacuum events
+    if problem == "explosion":  # the comparison covered cracks, openings and closings
+        assert {kind for _, _, kind, _ in serial.events} == {EVENT_OPEN, EVENT_CLOSE}
+        assert serial.grid.node_i[NI_CRACKED].any()
+    if problem == "driven_sod":
+        assert serial.grid.node_f[N_PS, -1] == 0.2
+        assert serial.grid.node_f[N_USP, 0] == 0.3
 
 
 _NO_JIT_SCRIPT = """

@@ -44,8 +44,8 @@ def loop_kernels(function, allocating=False):
     Each loop body starts with an ``if index < first: continue`` (below the loop's first
     index) that never fires: in the parallel copy Numba's loop bounds come from a
     run-time schedule, so LLVM cannot see that the index is non-negative and keeps the
-    negative-index wraparound of every array access; the test tells it (about 5 % off a
-    two-thread step of Sod at 10^5 cells).
+    negative-index wraparound of every array access; the test tells it (the measured
+    gain is in ``docs/kernels.md``).
     """
     name = function.__name__ + "_parallel"
     code = function.__code__.replace(co_name=name,

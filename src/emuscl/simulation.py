@@ -28,13 +28,12 @@ from .deck import Problem, load_deck
 from .errors import InputError, NumericalFailure
 from .scheme.diagnostics import cell_output
 from .scheme.grid import (
-    BC_NAMES, C_DM, C_P, C_U, C_V, CI_ROW, N_DAMAGE, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
-    STEP_DT_COLLAPSED, STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid,
-    build_grid,
+    BC_NAMES, C_DM, C_P, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, F_PL, F_PR, F_UL, F_UR, F_VL,
+    F_VR, FAILED_NODE, N_DAMAGE, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC, STEP_DT_COLLAPSED,
+    STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid,
 )
 from .scheme import warmup
 from .scheme.driver import STEP_BUFFER, StepSettings, Workspace, advance_until
-from .scheme.step import D_INDEX, D_WHAT, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR
 
 CHUNK_SECONDS = 0.1  # the loop returns to Python (frames, signals) about this often
 
@@ -445,7 +444,7 @@ class Simulation:
         index = int(diag[D_INDEX])
         names = self.setup.material_names
         details = dict(t=t, step=self.steps)
-        if diag[D_WHAT] == 0:
+        if diag[D_WHAT] == FAILED_NODE:
             i = index
             left = right = None
             if i > 0:

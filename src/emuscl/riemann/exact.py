@@ -2,13 +2,26 @@
 
 :func:`solve_node` is the kernel the scheme calls at every node and the Python facade
 (:mod:`emuscl.riemann.solution`) calls once. Rows of ``params`` select the materials;
-row -1 is vacuum. It returns one flat tuple (see ``R_*`` field indices):
+row -1 is vacuum. It returns a :class:`NodeSolution`:
 
-    status, vacuum, P*, u*_left, u*_right, V*_left, V*_right, C*_left, C*_right,
-    W_left, W_right, kind_left, kind_right, iterations
-
-``W`` are the leading wave speeds (for (5.10)), ``C*`` the star sound speeds (for the
-GRP (4.4)). With a vacuum, P* = 0 on both borders (3.15) and u*_left != u*_right.
+==============  ==============================================================
+field           holds
+==============  ==============================================================
+status          ``OK``, ``NOT_CONVERGED`` or ``INVALID_STATE``
+vacuum          1 when a vacuum opens (or a side is vacuum), else 0
+p_star          P*, Pa (0 on both borders of a vacuum, (3.15))
+u_star_left     u* of the left side's border, m/s
+u_star_right    u* of the right side's border (equal to the left one unless vacuum)
+v_star_left     V* behind the left waves, m^3/kg
+v_star_right    V* behind the right waves
+c_star_left     C*, the star state's Lagrangian sound speed, left (for the GRP (4.4))
+c_star_right    C*, right
+w_left          W, the left leading wave speed (for (5.10)), kg m^-2 s^-1
+w_right         W, right
+kind_left       wave pattern code of the left side (:mod:`emuscl.riemann.wavecurves`)
+kind_right      wave pattern code of the right side
+iterations      root-finding iterations taken
+==============  ==============================================================
 
 Root finding (3.18): F(P) = f_l(P) + f_r(P) + u_r - u_l is increasing on (P_v, inf)
 (Lemma 3.1), so a vacuum opens iff F(P_v) >= 0 (3.2)/(3.23). Otherwise Newton's method
@@ -21,6 +34,7 @@ convergence.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 from numba import njit
 
@@ -28,6 +42,7 @@ from ..eos import minimum_pressure
 from ..jit import INLINE, JIT
 from ..materials import GAS, PHASE
 from .wavecurves import (
+    NO_WAVE,
     S_C,
     S_P1,
     S_P2,
@@ -41,8 +56,14 @@ OK = 0
 NOT_CONVERGED = 1
 INVALID_STATE = 2
 
+#: The result of :func:`solve_node` (the module docstring lists the fields).
+NodeSolution = namedtuple("NodeSolution", (
+    "status", "vacuum", "p_star", "u_star_left", "u_star_right", "v_star_left",
+    "v_star_right", "c_star_left", "c_star_right", "w_left", "w_right", "kind_left",
+    "kind_right", "iterations"))
+# Field positions of NodeSolution, for code that indexes it (riemann/solution.py).
 (R_STATUS, R_VACUUM, R_P, R_U_LEFT, R_U_RIGHT, R_V_LEFT, R_V_RIGHT, R_C_LEFT, R_C_RIGHT,
- R_W_LEFT, R_W_RIGHT, R_KIND_LEFT, R_KIND_RIGHT, R_ITERATIONS) = range(14)
+ R_W_LEFT, R_W_RIGHT, R_KIND_LEFT, R_KIND_RIGHT, R_ITERATIONS) = range(len(NodeSolution._fields))
 
 MAX_ITERATIONS = 100
 # Relative jump between the two states below which Newton starts from the acoustic
@@ -82,8 +103,8 @@ def _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations):
     c_right = 0.0
     w_left = 0.0
     w_right = 0.0
-    kind_left = 0
-    kind_right = 0
+    kind_left = NO_WAVE
+    kind_right = NO_WAVE
     if has_left:
         u_left, v_left, c_left, w_left, kind_left = free_border(side_l, u_l, -1.0)
     if has_right:
@@ -92,14 +113,15 @@ def _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations):
         u_left = u_right
     if not has_right:
         u_right = u_left
-    return (OK, 1, 0.0, u_left, u_right, v_left, v_right, c_left, c_right, w_left,
-            w_right, kind_left, kind_right, iterations)
+    return NodeSolution(OK, 1, 0.0, u_left, u_right, v_left, v_right, c_left, c_right,
+                        w_left, w_right, kind_left, kind_right, iterations)
 
 
 @njit(**JIT)
 def _failure(status, iterations):
     nan = math.nan
-    return (status, 0, nan, nan, nan, nan, nan, nan, nan, nan, nan, 0, 0, iterations)
+    return NodeSolution(status, 0, nan, nan, nan, nan, nan, nan, nan, nan, nan, NO_WAVE, NO_WAVE,
+                        iterations)
 
 
 @njit(**INLINE)
@@ -142,15 +164,16 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
             and P_l > p_v and state_is_valid(params, row_l, V_l, u_l, P_l)):
         side = side_state(params, row_l, V_l, P_l)
         v_star, c_star, kind, w, b, c, d = side_waves(side, P_l)
-        return (OK, 0, P_l, u_l, u_l, v_star, v_star, c_star, c_star, side[S_C], side[S_C],
-                kind, kind, 0)
+        return NodeSolution(OK, 0, P_l, u_l, u_l, v_star, v_star, c_star, c_star, side[S_C],
+                            side[S_C], kind, kind, 0)
     return _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
 
 
 @njit(**JIT)
 def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess):
-    """:func:`solve_node` for all but the quiet case: vacuum sides, validity, the vacuum
-    test and the root finding."""
+    """:func:`solve_node` for all but the quiet case: validity, vacuum sides, the first
+    iterate (:func:`_start_pressure`), the root finding with its vacuum test
+    (:func:`_find_root`) and the star state (:func:`_star_solution`)."""
     has_left = row_l >= 0
     has_right = row_r >= 0
     iterations = 0
@@ -160,7 +183,8 @@ def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess
     if has_right and not same and not state_is_valid(params, row_r, V_r, u_r, P_r):
         return _failure(INVALID_STATE, iterations)
     if not has_left and not has_right:
-        return (OK, 1, 0.0, 0.0, 0.0, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0, 0, 0, 0)
+        return NodeSolution(OK, 1, 0.0, 0.0, 0.0, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0,
+                            NO_WAVE, NO_WAVE, 0)
     # a vacuum side takes the other side's summary (unused but well-formed); one call
     # site each, as side_state is inlined
     row_a, V_a, P_a = (row_l, V_l, P_l) if has_left else (row_r, V_r, P_r)
@@ -171,21 +195,110 @@ def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess
         return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations)
 
     du = u_r - u_l
-    c_l = side_l[S_C]
-    c_r = side_r[S_C]
     scale = max(abs(P_l), abs(P_r), abs(p_v), 1.0)
-    # the acoustic estimate errs by O(jump^2): between nearly equal states (a smooth
-    # region at second order) it beats any guess; otherwise start from p_guess
+    P = _start_pressure(P_l, P_r, side_l[S_C], side_r[S_C], du, p_v, p_guess, scale)
+    outcome, P, fl, fr, iterations = _find_root(side_l, side_r, u_l, u_r, du, p_v, P, scale)
+    if outcome == ROOT_VACUUM:
+        return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations)
+    if outcome == ROOT_INVALID:
+        return _failure(INVALID_STATE, iterations)
+    if outcome == ROOT_NOT_CONVERGED:
+        return _failure(NOT_CONVERGED, iterations)
+    return _star_solution(side_l, side_r, u_l, u_r, P, fl, fr, iterations)
+
+
+@njit(**INLINE)
+def _start_pressure(P_l, P_r, c_l, c_r, du, p_v, p_guess, scale):
+    """The first iterate of :func:`_find_root`, above p_v.
+
+    The acoustic estimate errs by O(jump^2): between nearly equal states (a smooth
+    region at second order) it beats any guess; otherwise start from ``p_guess``."""
     jump = (abs(P_r - P_l) + 0.5 * (c_l + c_r) * abs(du)) / scale
     if math.isfinite(p_guess) and p_guess > p_v and jump > WEAK_JUMP:
-        P = p_guess
+        return p_guess
+    P = (c_r * P_l + c_l * P_r - c_l * c_r * du) / (c_l + c_r)
+    if not P > p_v:  # start above p_v: both sides may be in tension below it
+        top = max(P_l, P_r)
+        P = p_v + 0.5 * (min(top, p_v + scale) - p_v) if top > p_v else p_v + 0.5 * scale
+    return P
+
+
+@njit(**INLINE)
+def _vacuum_test(side_l, side_r, du, p_v):
+    """F(p_v) of (3.18): a vacuum opens iff it is >= 0 (3.2); nan outside an EOS."""
+    f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual_call(side_l, side_r, du, p_v)
+    return f_lo
+
+
+@njit(**INLINE)
+def _newton_error_negligible(side_l, side_r, P, P_new, P_prev, dF, dF_prev, fl, fr, dfl,
+                             dfr, step, tolerance):
+    """Whether Newton's error after ``step`` from P, |F''| step^2 / (2 F'), is below the
+    tolerance, so that the step can be taken without a new evaluation (f_l, f_r follow
+    to first order, an error of the same size).
+
+    F'' is analytic for gas sides; otherwise it is measured between the last two
+    iterates, unless a yield point, where F' jumps, lies in between (then unknown: nan,
+    and the test fails)."""
+    if math.isfinite(P_prev) and P != P_prev:
+        curvature = abs(dF - dF_prev) / abs(P - P_prev)
+        if _kink_between(side_l, P_prev, P_new) or _kink_between(side_r, P_prev, P_new):
+            curvature = math.nan
     else:
-        P = (c_r * P_l + c_l * P_r - c_l * c_r * du) / (c_l + c_r)
-        if not P > p_v:  # start above p_v: both sides may be in tension below it
-            top = max(P_l, P_r)
-            P = p_v + 0.5 * (min(top, p_v + scale) - p_v) if top > p_v else p_v + 0.5 * scale
-    # The vacuum test F(P_v) >= 0 is needed only until an iterate with F < 0 is found
-    # (F is increasing).
+        curvature = (curve_curvature(side_l, P, fl, dfl)
+                     + curve_curvature(side_r, P, fr, dfr))
+    return 0.5 * curvature * step * step <= 0.1 * tolerance * dF
+
+
+@njit(**INLINE)
+def _widen_or_bisect(P, lo, hi, scale):
+    """The next iterate inside the bracket [lo, hi] without a secant: widen an open
+    bracket, else bisect geometrically (P* may be orders below hi, a gas vacuum), from
+    a zero lower end by 1e-3 hi, or arithmetically below zero."""
+    if hi == math.inf:
+        return P + 2.0 * (P - lo) + scale
+    if lo > 0.0:
+        return math.sqrt(lo * hi)
+    if lo == 0.0:
+        return 1e-3 * hi
+    return 0.5 * (lo + hi)
+
+
+@njit(**INLINE)
+def _bracket_step(P, lo, hi, f_at_lo, f_at_hi, kept, scale):
+    """The next iterate when Newton's leaves the bracket: (P_new, at_end).
+
+    With F known at both ends, regula falsi, Illinois-weighted (``kept``: +n when lo was
+    kept n times in a row, -n for hi): F has a kink at P_2 or at the state of a side on
+    its yield line, where Newton overshoots. ``at_end`` is True when the secant through
+    the ends rounds onto one of them: the root is within rounding of that end, P_new."""
+    if hi < math.inf and math.isfinite(f_at_lo) and math.isfinite(f_at_hi):
+        secant = hi - f_at_hi * (hi - lo) / (f_at_hi - f_at_lo)
+        if secant >= hi or secant <= lo:
+            return (hi if secant >= hi else lo), True
+        w_lo = 0.5 if kept >= 2 else 1.0
+        w_hi = 0.5 if kept <= -2 else 1.0
+        a = f_at_lo * w_lo
+        b = f_at_hi * w_hi
+        P_new = (lo * b - hi * a) / (b - a)
+        if not (lo < P_new < hi):
+            P_new = 0.5 * (lo + hi)
+        return P_new, False
+    return _widen_or_bisect(P, lo, hi, scale), False
+
+
+# Outcomes of :func:`_find_root`.
+ROOT_FOUND, ROOT_VACUUM, ROOT_INVALID, ROOT_NOT_CONVERGED = range(4)
+
+
+@njit(**INLINE)
+def _find_root(side_l, side_r, u_l, u_r, du, p_v, P, scale):
+    """The root of F (3.18) above p_v from the first iterate P: Newton's method in a
+    bracket [lo, hi] (see the module docstring). Returns (outcome, P*, f_l(P*), f_r(P*),
+    iterations); the outcome is ``ROOT_VACUUM`` when F(p_v) >= 0.
+
+    The vacuum test F(p_v) >= 0 is needed only until an iterate with F < 0 is found
+    (F is increasing)."""
     lo = p_v
     lo_known = False
     hi = math.inf
@@ -197,6 +310,8 @@ def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess
     converged = False
     P_prev = math.nan  # the previous evaluated iterate and its F'
     dF_prev = math.nan
+    fl = math.nan
+    fr = math.nan
     for iterations in range(1, MAX_ITERATIONS + 1):
         F, dF, fl, fr, dfl, dfr = _residual(side_l, side_r, du, P)
         if not math.isfinite(F):
@@ -224,106 +339,80 @@ def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess
         tolerance = 1e-14 * abs(P) + 1e-14 * u_scale / dF + 1e-300
         step = P_new - P
         done = abs(step) <= tolerance  # a step below resolution: P is the root
-        if not done and lo < P_new < hi:
-            # Newton's error after this step is |F''| step^2 / (2 F'); below the
-            # tolerance the step is taken without a new evaluation (f_l, f_r follow to
-            # first order, an error of the same size). F'' is analytic for gas sides;
-            # otherwise it is measured between the last two iterates, unless a yield
-            # point, where F' jumps, lies in between.
-            if math.isfinite(P_prev) and P != P_prev:
-                curvature = abs(dF - dF_prev) / abs(P - P_prev)
-                if _kink_between(side_l, P_prev, P_new) or _kink_between(side_r, P_prev, P_new):
-                    curvature = math.nan
-            else:
-                curvature = (curve_curvature(side_l, P, fl, dfl)
-                             + curve_curvature(side_r, P, fr, dfr))
-            if 0.5 * curvature * step * step <= 0.1 * tolerance * dF:
-                fl += dfl * step
-                fr += dfr * step
-                P = P_new
-                done = True
+        if not done and lo < P_new < hi and _newton_error_negligible(
+                side_l, side_r, P, P_new, P_prev, dF, dF_prev, fl, fr, dfl, dfr, step,
+                tolerance):
+            fl += dfl * step
+            fr += dfr * step
+            P = P_new
+            done = True
         if done:
             if not lo_known:  # ... unless F(p_v) >= 0 (then F > 0 here is rounding)
-                f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual_call(side_l, side_r, du, p_v)
+                f_lo = _vacuum_test(side_l, side_r, du, p_v)
                 if not math.isfinite(f_lo):
-                    return _failure(INVALID_STATE, iterations)
+                    return ROOT_INVALID, P, fl, fr, iterations
                 if f_lo >= 0.0:
-                    return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations)
+                    return ROOT_VACUUM, P, fl, fr, iterations
             converged = True
             evaluated = True
             break
         P_prev = P
         dF_prev = dF
         if not (lo < P_new < hi) and not lo_known:
-            f_lo, df_lo, fl_v, fr_v, dfl_v, dfr_v = _residual_call(side_l, side_r, du, p_v)
+            f_lo = _vacuum_test(side_l, side_r, du, p_v)
             if not math.isfinite(f_lo):
-                return _failure(INVALID_STATE, iterations)
+                return ROOT_INVALID, P, fl, fr, iterations
             if f_lo >= 0.0:
-                return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations)
+                return ROOT_VACUUM, P, fl, fr, iterations
             lo_known = True
             f_at_lo = f_lo
         if not (lo < P_new < hi):
-            if hi < math.inf and math.isfinite(f_at_lo) and math.isfinite(f_at_hi):
-                # the secant through the bracket ends rounds onto one of them: the root
-                # is within rounding of that end
-                secant = hi - f_at_hi * (hi - lo) / (f_at_hi - f_at_lo)
-                if secant >= hi or secant <= lo:
-                    P = hi if secant >= hi else lo
-                    converged = True
-                    break
-                # regula falsi in the bracket, Illinois-weighted: F has a kink at P_2 or
-                # at the state of a side on its yield line, where Newton overshoots
-                w_lo = 0.5 if kept >= 2 else 1.0
-                w_hi = 0.5 if kept <= -2 else 1.0
-                a = f_at_lo * w_lo
-                b = f_at_hi * w_hi
-                P_new = (lo * b - hi * a) / (b - a)
-                if not (lo < P_new < hi):
-                    P_new = 0.5 * (lo + hi)
-            elif hi == math.inf:
-                P_new = P + 2.0 * (P - lo) + scale
-            elif lo > 0.0:  # geometric bisection: P* may be orders below hi (gas vacuum)
-                P_new = math.sqrt(lo * hi)
-            elif lo == 0.0:
-                P_new = 1e-3 * hi
-            else:
-                P_new = 0.5 * (lo + hi)
+            P_new, at_end = _bracket_step(P, lo, hi, f_at_lo, f_at_hi, kept, scale)
+            if at_end:
+                P = P_new
+                converged = True
+                break
         if hi - lo <= tolerance and lo_known:
             P = P_new
             converged = True
             break
         P = P_new
     if not converged:
-        return _failure(NOT_CONVERGED, iterations)
+        return ROOT_NOT_CONVERGED, P, fl, fr, iterations
     if not evaluated:
         F, dF, fl, fr, dfl, dfr = _residual_call(side_l, side_r, du, P)
+    return ROOT_FOUND, P, fl, fr, iterations
+
+
+@njit(**INLINE)
+def _star_solution(side_l, side_r, u_l, u_r, P, fl, fr, iterations):
+    """The :class:`NodeSolution` at the root P of (3.18), f_l(P) and f_r(P) known: u*
+    (3.19), the star states and the waves; a side without a wave reports its sound
+    speed as its leading speed."""
     u_star = 0.5 * ((u_l - fl) + (u_r + fr))
     v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, P)
     v_right, c_right, kind_right, w_right, b, c, d = side_waves(side_r, P)
-    if kind_left == 0:
-        w_left = c_l
-    if kind_right == 0:
-        w_right = c_r
-    return (OK, 0, P, u_star, u_star, v_left, v_right, c_left, c_right, w_left, w_right,
-            kind_left, kind_right, iterations)
+    if kind_left == NO_WAVE:
+        w_left = side_l[S_C]
+    if kind_right == NO_WAVE:
+        w_right = side_r[S_C]
+    return NodeSolution(OK, 0, P, u_star, u_star, v_left, v_right, c_left, c_right, w_left,
+                        w_right, kind_left, kind_right, iterations)
 
 
 @njit(**JIT)
 def solve_side_given_pressure(params, row, V, u, P, P_star, sign):
-    """One-sided problem with the star pressure prescribed (pressure boundary, free surface).
+    """One-sided problem with the star pressure prescribed (pressure boundary).
 
-    ``sign`` = -1 for a left-moving wave (the material is right of the node... i.e. the
-    node is the material's left end), +1 for the material's right end... see below:
-    the material lies on side ``sign`` of the node: sign = +1 means the material is
-    to the right (u* = u + f), sign = -1 to the left (u* = u - f).
-    Returns (status, u_star, V_star, C_star, W_lead).
+    The material lies on side ``sign`` of the node: +1.0 to the right (u* = u + f),
+    -1.0 to the left (u* = u - f). Returns (status, u_star, V_star, C_star, W_lead).
     """
     if not state_is_valid(params, row, V, u, P):
         return INVALID_STATE, math.nan, math.nan, math.nan, math.nan
     side = side_state(params, row, V, P)
     f, df = wave_curve(side, P_star)
     v_star, c_star, kind, w, b, c, d = side_waves(side, P_star)
-    if kind == 0:
+    if kind == NO_WAVE:
         w = side[S_C]
     return OK, u + sign * f, v_star, c_star, w
 
@@ -376,14 +465,7 @@ def solve_side_given_velocity(params, row, V, u, P, u_star, sign, p_floor):
             converged = True
             break
         if not (lo < P_new < hi):
-            if hi == math.inf:
-                P_new = P_star + 2.0 * (P_star - lo) + scale
-            elif lo > 0.0:
-                P_new = math.sqrt(lo * hi)
-            elif lo == 0.0:
-                P_new = 1e-3 * hi
-            else:
-                P_new = 0.5 * (lo + hi)
+            P_new = _widen_or_bisect(P_star, lo, hi, scale)
         if hi - lo <= tolerance:
             P_star = P_new
             converged = True
@@ -392,6 +474,6 @@ def solve_side_given_velocity(params, row, V, u, P, u_star, sign, p_floor):
     if not converged:
         return NOT_CONVERGED, math.nan, math.nan, math.nan, math.nan, math.nan, iterations
     v_star, c_star, kind, w, b, c, d = side_waves(side, P_star)
-    if kind == 0:
+    if kind == NO_WAVE:
         w = c_s
     return OK, P_star, u_star, v_star, c_star, w, iterations

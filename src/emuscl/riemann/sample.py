@@ -54,7 +54,7 @@ from numba import njit
 from ..eos import curve_dp
 from ..jit import JIT, JIT_ALLOCATING
 from ..materials import GAS
-from .exact import R_P, R_STATUS, R_U_LEFT, R_U_RIGHT, R_V_LEFT, R_V_RIGHT, solve_node
+from .exact import OK, solve_node
 from .wavecurves import (
     ELASTIC_PLASTIC_RAREFACTION,
     ELASTIC_PLASTIC_SHOCKS,
@@ -87,14 +87,14 @@ WV_V_STAR, WV_C_STAR, WV_KIND, WV_A, WV_B, WV_C, WV_D = range(7)
 def solve_structure(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v):
     """Solve the node problem and summarise both sides for sampling.
 
-    Returns ``(result, side_l, side_r, waves_l, waves_r)``: ``result`` the 14-tuple of
+    Returns ``(result, side_l, side_r, waves_l, waves_r)``: ``result`` the :class:`~emuscl.riemann.exact.NodeSolution` of
     :func:`~emuscl.riemann.exact.solve_node`, the side tuples (with ``P_3`` where the
     star pressure needs it) and each side's ``side_waves`` tuple ``(V*, C*, kind, a, b,
     c, d)`` with speed magnitudes. For a vacuum side (row -1) its side and waves tuples
     are placeholders (kind 0).
     """
     result = solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, math.nan)
-    P = result[R_P]
+    P = result.p_star
     has_left = row_l >= 0
     has_right = row_r >= 0
     if has_left:
@@ -108,7 +108,7 @@ def solve_structure(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v):
     nan = math.nan
     waves_l = (nan, 0.0, 0, 0.0, 0.0, 0.0, 0.0)
     waves_r = (nan, 0.0, 0, 0.0, 0.0, 0.0, 0.0)
-    if result[R_STATUS] != 0:
+    if result.status != OK:
         return result, side_l, side_r, waves_l, waves_r
     if has_left:
         if needs_point3(side_l, P):
@@ -218,18 +218,18 @@ def _side_point(side, waves, u_s, sign, V_star, u_star, P_star, s):
 @njit(**JIT)
 def _sample_point(structure, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, xi):
     result, side_l, side_r, waves_l, waves_r = structure
-    if result[R_STATUS] != 0 or math.isnan(xi):
+    if result.status != OK or math.isnan(xi):
         return math.nan, math.nan, math.nan
     left = xi < 0.0 or (xi == 0.0 and math.copysign(1.0, xi) < 0.0)
     if left:
         if row_l < 0:
             return math.inf, math.nan, 0.0
-        return _side_point(side_l, waves_l, u_l, -1.0, result[R_V_LEFT], result[R_U_LEFT],
-                           result[R_P], -xi)
+        return _side_point(side_l, waves_l, u_l, -1.0, result.v_star_left, result.u_star_left,
+                           result.p_star, -xi)
     if row_r < 0:
         return math.inf, math.nan, 0.0
-    return _side_point(side_r, waves_r, u_r, 1.0, result[R_V_RIGHT], result[R_U_RIGHT],
-                       result[R_P], xi)
+    return _side_point(side_r, waves_r, u_r, 1.0, result.v_star_right, result.u_star_right,
+                       result.p_star, xi)
 
 
 @njit(**JIT)

@@ -23,9 +23,13 @@ from ..riemann.exact import (
     solve_side_given_velocity,
     state_is_valid,
 )
-from ..riemann.wavecurves import side_state
-from ..riemann.wavecurves import SHOCK
+from ..riemann.wavecurves import NO_WAVE, SHOCK, side_state
 from .grid import BC_PRESSURE, BC_TRANSMISSIVE, BC_VACUUM
+
+# How a boundary node's border is held (the ``mode`` of :func:`boundary_node`): free,
+# P* = 0 (a vacuum, or a wall or piston the material has left, (4.7)); at a prescribed
+# velocity; at a prescribed pressure; transmissive (no time derivatives).
+BORDER_FREE, BORDER_VELOCITY, BORDER_PRESSURE, BORDER_TRANSMISSIVE = range(4)
 
 
 @njit(**JIT)
@@ -52,9 +56,10 @@ def table_value(table, t):
 def free_surface(params, row, V, u, P, sign):
     """The material's border next to a vacuum (3.15): (status, u*, V*, C*, W, kind).
 
-    ``sign`` (float) is +1.0 when the material lies right of the node, -1.0 left."""
+    ``sign`` (float) is MATERIAL_RIGHT (+1.0) when the material lies right of the node,
+    MATERIAL_LEFT (-1.0) left."""
     if not state_is_valid(params, row, V, u, P):
-        return INVALID_STATE, math.nan, math.nan, math.nan, math.nan, 0
+        return INVALID_STATE, math.nan, math.nan, math.nan, math.nan, NO_WAVE
     u_star, v_star, c_star, w, kind = free_border(side_state(params, row, V, P), u, sign)
     return OK, u_star, v_star, c_star, w, kind
 
@@ -64,28 +69,27 @@ def boundary_node(params, kind, table, t, row, V, u, P, sign, separated, gap, ep
     """Solve a boundary node.
 
     Returns (status, separated, u_material, u_outside, P*, dP/dt prescribed,
-    du/dt prescribed, V*, C*, W, wave kind, mode) where mode is 0 for a free border
-    (P* = 0, (4.7)), 1 for a prescribed velocity, 2 for a prescribed pressure,
-    3 for transmissive (no time derivatives).
+    du/dt prescribed, V*, C*, W, wave kind, mode) with mode one of ``BORDER_*``.
     """
     if kind == BC_VACUUM:
         status, u_b, v_star, c_star, w, wave = free_surface(params, row, V, u, P, sign)
-        return status, 0, u_b, u_b, 0.0, 0.0, 0.0, v_star, c_star, w, wave, 0
+        return status, 0, u_b, u_b, 0.0, 0.0, 0.0, v_star, c_star, w, wave, BORDER_FREE
     if kind == BC_TRANSMISSIVE:
         c = lagrangian_sound_speed(params, row, V, P)
-        return OK, 0, u, u, P, 0.0, 0.0, V, c, c, 0, 3
+        return OK, 0, u, u, P, 0.0, 0.0, V, c, c, NO_WAVE, BORDER_TRANSMISSIVE
     value, rate = table_value(table, t)
     if kind == BC_PRESSURE:
         status, u_b, v_star, c_star, w = solve_side_given_pressure(params, row, V, u, P, value, sign)
-        return status, 0, u_b, u_b, value, rate, 0.0, v_star, c_star, w, SHOCK, 2
+        return status, 0, u_b, u_b, value, rate, 0.0, v_star, c_star, w, SHOCK, BORDER_PRESSURE
     # wall (value 0) or prescribed velocity
     if separated and gap > eps:
         status, u_b, v_star, c_star, w, wave = free_surface(params, row, V, u, P, sign)
-        return status, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, wave, 0
+        return status, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, wave, BORDER_FREE
     status, p_star, u_b, v_star, c_star, w, its = solve_side_given_velocity(
         params, row, V, u, P, value, sign, p_floor)
     if status != OK:
-        return status, 0, math.nan, value, math.nan, 0.0, rate, math.nan, math.nan, math.nan, 0, 1
-    if math.isnan(p_star):
-        return OK, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, SHOCK, 0
-    return OK, 0, value, value, p_star, 0.0, rate, v_star, c_star, w, SHOCK, 1
+        return (status, 0, math.nan, value, math.nan, 0.0, rate, math.nan, math.nan, math.nan,
+                NO_WAVE, BORDER_VELOCITY)
+    if math.isnan(p_star):  # the material moves away faster than the wall: it separates
+        return OK, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, SHOCK, BORDER_FREE
+    return OK, 0, value, value, p_star, 0.0, rate, v_star, c_star, w, SHOCK, BORDER_VELOCITY

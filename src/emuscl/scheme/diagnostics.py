@@ -9,7 +9,7 @@ from ..eos import specific_internal_energy
 from ..jit import JIT, loop_kernels
 from ..materials import PHASE, SOLID, WATER
 from .grid import (
-    C_DM, C_E, C_P, C_TAU, C_U, C_V, CI_LAYER, CI_ROW, N_AP, N_AUM, N_AUP,
+    C_DM, C_E, C_P, C_TAU, C_U, C_V, CI_LAYER, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS,
     N_PS, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
 )
 
@@ -82,12 +82,12 @@ def probe_values(node_f, probe_nodes, probe_sides, out, offset):
     for k in range(probe_nodes.shape[0]):
         i = probe_nodes[k]
         if probe_sides[k] < 0:
-            out[offset + 3 * k] = node_f[N_AUM, i]
-            out[offset + 3 * k + 1] = node_f[N_AP, i]
+            out[offset + 3 * k] = node_f[N_AVG_U_MINUS, i]
+            out[offset + 3 * k + 1] = node_f[N_AVG_P, i]
             out[offset + 3 * k + 2] = node_f[N_XM, i]
         else:
-            out[offset + 3 * k] = node_f[N_AUP, i]
-            out[offset + 3 * k + 1] = node_f[N_AP, i]
+            out[offset + 3 * k] = node_f[N_AVG_U_PLUS, i]
+            out[offset + 3 * k + 1] = node_f[N_AVG_P, i]
             out[offset + 3 * k + 2] = node_f[N_XP, i]
 
 

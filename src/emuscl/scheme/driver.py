@@ -16,9 +16,10 @@ from typing import NamedTuple
 import numpy as np
 
 from .diagnostics import N_DIAG
-from .grid import STEP_OK, Grid
-from .run import E_CAUSE, E_KIND, E_NODE, E_T, M_CRACKED_MIN_P, N_EVENT_COLUMNS, S_DIAG, advance_many
-from .step import N_FACE_ROWS, N_FAILURE_SLOTS
+from .grid import (
+    E_CAUSE, E_KIND, E_NODE, E_T, N_EVENT_COLUMNS, N_FACE_ROWS, N_FAILURE_SLOTS, STEP_OK, Grid,
+)
+from .run import M_CRACKED_MIN_P, REC_DIAG, advance_many
 
 #: Rows of the per-step record buffer: the most steps one call of advance_until takes.
 STEP_BUFFER = 1024
@@ -83,7 +84,7 @@ class Workspace:
 
     ``steps`` has one row per step: t after the step, dt, the N_DIAG diagnostics of
     :func:`emuscl.scheme.diagnostics.step_diagnostics`, then u, p, x per probe
-    (``emuscl.scheme.run.S_*``)."""
+    (``emuscl.scheme.run.REC_*``)."""
 
     def __init__(self, grid: Grid, probe_nodes=(), probe_sides=(), step_rows: int = STEP_BUFFER):
         n = grid.n_cells
@@ -92,7 +93,7 @@ class Workspace:
         self.failure = np.zeros(N_FAILURE_SLOTS, dtype=np.int64)
         self.probe_nodes = np.asarray(probe_nodes, dtype=np.int64)
         self.probe_sides = np.asarray(probe_sides, dtype=np.int64)
-        self.steps = np.zeros((step_rows, S_DIAG + N_DIAG + PROBE_COLUMNS * len(self.probe_nodes)))
+        self.steps = np.zeros((step_rows, REC_DIAG + N_DIAG + PROBE_COLUMNS * len(self.probe_nodes)))
         self.monitor = np.array([np.inf])  # slot M_CRACKED_MIN_P
         self.threads = use_threads(n)
 

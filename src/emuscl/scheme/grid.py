@@ -1,4 +1,5 @@
-"""The Lagrangian state: a struct of arrays over cells and nodes.
+"""The Lagrangian state: a struct of arrays over cells and nodes, and the integer codes
+stored in them.
 
 Cells are ``j = 0 .. n-1``, nodes ``i = 0 .. n`` (node ``j`` is the left end of cell
 ``j``). Float data live in two 2-D arrays whose rows are the quantities below, so the
@@ -7,7 +8,101 @@ Every material boundary is a node; a node carries two positions ``x_minus`` (the
 left slab's end) and ``x_plus`` (the right slab's end), equal unless a vacuum sits there.
 
 Internally V = 1/rho (m^3/kg), P = p (Pa), and the mass coordinate mu is in kg/m^2
-(``dm`` the cell's mass per unit area); the user's r = mu/rho_ref.
+(``dm`` the cell's mass per unit area); the user's r = mu/rho_ref. Lagrangian speeds
+(C, W) are in kg m^-2 s^-1.
+
+Cell float rows ``cell_f`` (kernels: :mod:`~emuscl.scheme.step`, :mod:`~emuscl.scheme.timestep`,
+:mod:`~emuscl.scheme.diagnostics`; ``build_grid`` writes every row once):
+
+=========  ========  ==========  ===========  ======================  ===========================
+row        symbol    equation    unit         written by              read by
+=========  ========  ==========  ===========  ======================  ===========================
+C_V        V         (5.1a)      m^3/kg       update_cells            cell_faces, violation,
+                                                                      update_cells, new_slopes,
+                                                                      cell_output
+C_U        u         (5.1b)      m/s          update_cells            same as C_V
+C_E        E         (5.1c)      J/kg         update_cells            violation, update_cells,
+                                                                      cell_output
+C_P        P         (5.4)-(5.6) Pa           update_cells            cell_faces, new_slopes,
+                                                                      accumulate_damage,
+                                                                      cell_output
+C_TAU      tau       (2.3),(5.4) Pa           update_cells            update_cells, cell_output
+C_DM       dm        (5.1)       kg/m^2       build_grid only         every kernel
+C_SV       dV        (5.2c)      m^3/kg       new_slopes, cell_faces  cell_faces
+C_SU       du        (5.2c)      m/s          new_slopes, cell_faces  cell_faces, node solves
+                                                                      (du/dr = du/dm for (4.4))
+C_SP       dP        (5.2c)      Pa           new_slopes, cell_faces  cell_faces, node solves
+=========  ========  ==========  ===========  ======================  ===========================
+
+E is the total specific energy e + u^2/2 (for solid and water only u^2/2 matters:
+their pressure follows from V and tau). The slopes are differences across the cell
+(face value = average +- slope/2, (5.2a,b)); ``cell_faces`` zeroes them where the faces
+would leave the EOS.
+
+Cell int rows ``cell_i`` (written by ``build_grid`` only): ``CI_ROW`` the material row
+of ``params`` (every kernel), ``CI_LAYER`` the deck layer index (the SCS split of
+``step_diagnostics``).
+
+Node float rows ``node_f``. A suffix MINUS (M) is the left slab's end (x_minus), PLUS
+(P) the right slab's; P*, (dP/dt)* and <P> are one value for both ends (P* at a closed
+node, 0 on both borders of a vacuum). The star rows are written by the node solves
+(``solve_interior_nodes`` for nodes 1..n-1, ``solve_boundary`` for nodes 0 and n); the
+averages by ``average_node`` during ``choose_time_step``, so after it they belong to the
+step it returned:
+
+==============  ==========  ============  ============  ==================  =====================
+row             symbol      equation      unit          written by          read by
+==============  ==========  ============  ============  ==================  =====================
+N_XM, N_XP      x-, x+      (5.7)         m             new_slopes,         closing_time,
+                                                        solve_boundary      node solves (gap),
+                                                        (on closing)        step_diagnostics,
+                                                                            probe_values,
+                                                                            cell_output,
+                                                                            first_tangled_node
+N_DAMAGE        D           (5.3b)        s             accumulate_damage   accumulate_damage
+N_PGUESS        P_guess     (3.18)        Pa            average_node        solve_interior_nodes
+N_PV            p_v         (2.11)        Pa            solve_interior_     step_diagnostics
+                                                        nodes
+N_USM, N_USP    u*-, u*+    (3.14)-(3.19) m/s           node solves         average_node,
+                                                                            closing_time,
+                                                                            violation
+N_PS            P*          (3.14)-(3.19) Pa            node solves         average_node,
+                                                                            violation,
+                                                                            step_diagnostics
+N_UTM, N_UTP    (du/dt)*    (4.4)-(4.7)   m/s^2         node solves         same as N_USM
+N_PT            (dP/dt)*    (4.4)-(4.6)   Pa/s          node solves         same as N_PS
+N_CM, N_CP      C*          (4.4)         kg m^-2 s^-1  node solves         average_node
+N_VM, N_VP      V*          (3.14)-(3.19) m^3/kg        node solves         average_node
+N_WM, N_WP      W           (5.10)        kg m^-2 s^-1  solve_boundary      choose_time_step
+N_AVG_U_MINUS,  <u>         (5.1d)        m/s           average_node        update_cells,
+N_AVG_U_PLUS                                                                new_slopes,
+                                                                            probe_values
+N_AVG_P         <P>         (5.1e)        Pa            average_node        same as N_AVG_U_*
+N_AVG_V_MINUS,  <V>         V_t = -P_t/C*^2 m^3/kg      average_node        new_slopes (gas)
+N_AVG_V_PLUS
+==============  ==========  ============  ============  ==================  =====================
+
+W (the leading wave speeds) is kept for the domain's two end nodes only: interior
+nodes fold theirs into the step bound (5.10) as they are solved (``cfl_bound``).
+
+Node int rows ``node_i``:
+
+===========  ==============================================  ========================  ==================
+row          holds                                           written by                read by
+===========  ==============================================  ========================  ==================
+NI_VAC       1 while a vacuum is open at the node (3.2)      node solves               most kernels
+NI_CRACKED   1 once the node has cracked: phi = 0 in (2.11)  solve_interior_nodes,     node solves,
+                                                             accumulate_damage         accumulate_damage,
+                                                                                       step_diagnostics
+NI_ITER      Newton iterations of the node's last solve      solve_interior_nodes      benchmarks
+NI_TB        Tuler-Butcher state ``TB_*`` (5.3b)             accumulate_damage,        solve_interior_nodes
+                                                             solve_interior_nodes
+NI_STATUS    the node solve's failure status (scratch)       solve_interior_nodes      _gather_nodes
+NI_EVENT     ``MARK_*``: vacuum opened/closed (scratch)      solve_interior_nodes      _gather_nodes
+NI_CAUSE     ``CAUSE_*`` of the node's open vacuum           solve_interior_nodes      _gather_nodes
+===========  ==============================================  ========================  ==================
+
+The two scratch rows are zero again after every step (``_gather_nodes`` clears them).
 """
 
 from __future__ import annotations
@@ -16,28 +111,49 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# Cell float rows.
 (C_V, C_U, C_E, C_P, C_TAU, C_DM, C_SV, C_SU, C_SP) = range(9)
 N_CELL_F = 9
-# Cell int rows.
 CI_ROW, CI_LAYER = range(2)
 N_CELL_I = 2
 
-# Node float rows. A suffix M is the left slab's end (x_minus), P the right slab's;
-# the star pressure, its time derivative and its time average are one value for both
-# ends (P* at a closed node, 0 on both borders of a vacuum). W_M, W_P (leading wave
-# speeds) are kept for the domain's two end nodes only: interior nodes fold theirs into
-# the step bound (5.10) as they are solved.
 (N_XM, N_XP, N_DAMAGE, N_PGUESS, N_PV,
  N_USM, N_USP, N_PS, N_UTM, N_UTP, N_PT,
  N_CM, N_CP, N_VM, N_VP, N_WM, N_WP,
- N_AUM, N_AUP, N_AP, N_AVM, N_AVP) = range(22)
+ N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_P, N_AVG_V_MINUS, N_AVG_V_PLUS) = range(22)
 N_NODE_F = 22
-# Node int rows.
 (NI_VAC, NI_CRACKED, NI_ITER, NI_TB, NI_STATUS, NI_EVENT, NI_CAUSE) = range(7)
 N_NODE_I = 7
 
-# Boundary kinds.
+# Values of NI_TB: the node is intact; it cracked by Tuler-Butcher (5.3b) and has not
+# opened since; it opened after such a crack.
+TB_INTACT, TB_CRACKED, TB_OPENED = range(3)
+# Values of NI_EVENT during a step: nothing, a vacuum opened, a vacuum closed.
+MARK_NONE, MARK_OPENED, MARK_CLOSED = range(3)
+# Event kinds (the event rows' kind column): a vacuum closed, a vacuum opened.
+EVENT_CLOSE, EVENT_OPEN = 0, 1
+# Causes of an opening (NI_CAUSE, the event rows' cause column): the local Riemann
+# problem (F(p_v) >= 0, (3.2)/(5.3a): spall or cavitation at the threshold p_v), or a
+# Tuler-Butcher crack (5.3b) that set p_v to 0. Closings record CAUSE_RIEMANN.
+CAUSE_RIEMANN, CAUSE_TULER_BUTCHER = 0, 1
+
+# Which side of a boundary node the material lies on (the kernels' float ``sign``):
+# right of it (node 0, the domain's left end) or left of it (node n).
+MATERIAL_RIGHT = 1.0
+MATERIAL_LEFT = -1.0
+
+# Scratch arrays of a run (owned by :class:`emuscl.scheme.driver.Workspace`).
+# Face rows: the left face's V, u, P and the right face's V, u, P of every cell (5.2a,b).
+F_VL, F_UL, F_PL, F_VR, F_UR, F_PR = range(6)
+N_FACE_ROWS = 6
+# Failure slots: the failing node or cell index, and what failed (FAILED_*).
+D_INDEX, D_WHAT = range(2)
+N_FAILURE_SLOTS = 2
+FAILED_NODE, FAILED_CELL = 0, 1
+# Columns of an event row: the node, EVENT_*, CAUSE_*, the time after the step.
+E_NODE, E_KIND, E_CAUSE, E_T = range(4)
+N_EVENT_COLUMNS = 4
+
+# Boundary kinds (``Grid.bc_kind``).
 BC_VACUUM, BC_WALL, BC_TRANSMISSIVE, BC_VELOCITY, BC_PRESSURE = range(5)
 BC_NAMES = {"vacuum": BC_VACUUM, "wall": BC_WALL, "transmissive": BC_TRANSMISSIVE,
             "velocity": BC_VELOCITY, "pressure": BC_PRESSURE}

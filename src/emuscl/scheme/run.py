@@ -1,8 +1,13 @@
 """Many E-MUSCL steps in one kernel call, with the per-step diagnostics.
 
-Calling :func:`emuscl.scheme.step.advance` from Python costs tens of microseconds a
-step in argument handling alone; :func:`advance_many` loops in compiled code until a
+A call of :func:`emuscl.scheme.step.advance` from Python pays Numba's argument
+handling every step; :func:`advance_many` loops in compiled code instead, until a
 target time, a full step buffer, a nearly full event buffer, or a failure.
+
+Its arguments stay positional (23 of them, the order of
+:meth:`emuscl.scheme.driver.Workspace.kernel_arguments`): the warm-up helper
+(:mod:`emuscl.scheme.warmup`) types exactly these arguments, and ``docs/kernels.md``
+says why they are not bundled.
 """
 
 from __future__ import annotations
@@ -13,18 +18,13 @@ from ..jit import JIT, pick_loop
 from .diagnostics import (
     N_DIAG, first_tangled_node, probe_values, step_diagnostics, step_diagnostics_parallel,
 )
-from .grid import STEP_OK, STEP_TANGLED
-from .step import (
-    D_INDEX, D_WHAT, advance_from_faces, finish_step, reconstruct_faces,
-    reconstruct_faces_parallel,
-)
+from .grid import D_INDEX, D_WHAT, E_T, FAILED_NODE, STEP_OK, STEP_TANGLED
+from .step import advance_from_faces, finish_step, reconstruct_faces, reconstruct_faces_parallel
 
-# Columns of a step row: t after the step, dt, the diagnostics, then 3 per probe.
-S_T, S_DT = 0, 1
-S_DIAG = 2
-# Columns of an event row.
-E_NODE, E_KIND, E_CAUSE, E_T = range(4)
-N_EVENT_COLUMNS = 4
+# Columns of a step record row: t after the step, dt, the N_DIAG diagnostics from
+# REC_DIAG on, then u, p, x per probe.
+REC_T, REC_DT = 0, 1
+REC_DIAG = 2
 # Monitor slots: the lowest pressure ever carried by a closed cracked node.
 M_CRACKED_MIN_P = 0
 
@@ -35,9 +35,9 @@ def record_step(params, cell_f, cell_i, node_f, node_i, row, monitor, probe_node
     """A step's row of ``steps_out`` after t and dt: the diagnostics and probe values,
     and the cracked-node monitor."""
     diagnostics = pick_loop(threads, step_diagnostics, step_diagnostics_parallel)
-    monitor[M_CRACKED_MIN_P] = diagnostics(params, cell_f, cell_i, node_f, node_i, row[S_DIAG:],
+    monitor[M_CRACKED_MIN_P] = diagnostics(params, cell_f, cell_i, node_f, node_i, row[REC_DIAG:],
                                            monitor[M_CRACKED_MIN_P])
-    probe_values(node_f, probe_nodes, probe_sides, row, S_DIAG + N_DIAG)
+    probe_values(node_f, probe_nodes, probe_sides, row, REC_DIAG + N_DIAG)
 
 
 @njit(**JIT)
@@ -70,7 +70,7 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
             bad = first_tangled_node(node_f, 0.5 * eps)
             if bad >= 0:
                 diag[D_INDEX] = bad
-                diag[D_WHAT] = 0
+                diag[D_WHAT] = FAILED_NODE
                 status = STEP_TANGLED
                 break
         t_new = t_target if dt >= dt_max * (1.0 - 1e-12) else t + dt
@@ -78,8 +78,8 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
             events[k, E_T] = t_new
         n_events += new_events
         row = steps_out[taken]
-        row[S_T] = t_new
-        row[S_DT] = dt
+        row[REC_T] = t_new
+        row[REC_DT] = dt
         record_step(params, cell_f, cell_i, node_f, node_i, row, monitor, probe_nodes,
                     probe_sides, threads)
         t = t_new

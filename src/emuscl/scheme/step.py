@@ -27,51 +27,31 @@ import math
 
 from numba import njit, prange
 
-from ..eos import cell_pressure, clipped_tau, curve_constants, curve_delta, minimum_pressure, water_volume, yield_deltas
+from ..eos import clipped_tau, curve_constants, curve_delta, minimum_pressure, water_volume, yield_deltas
 from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
-from ..riemann.exact import (
-    OK,
-    R_C_LEFT,
-    R_C_RIGHT,
-    R_ITERATIONS,
-    R_KIND_LEFT,
-    R_KIND_RIGHT,
-    R_P,
-    R_STATUS,
-    R_U_LEFT,
-    R_U_RIGHT,
-    R_V_LEFT,
-    R_V_RIGHT,
-    R_VACUUM,
-    R_W_LEFT,
-    R_W_RIGHT,
-    solve_node,
-)
+from ..riemann.exact import OK, solve_node
 from ..riemann.grp import (
     border_pressure_derivative,
     border_velocity_derivative,
     border_velocity_given_pressure,
     node_time_derivatives,
 )
-from .boundary import boundary_node, free_surface
+from .boundary import (
+    BORDER_FREE, BORDER_PRESSURE, BORDER_VELOCITY, boundary_node, free_surface,
+)
 from .fracture import damage_rate, has_fatigue, node_threshold, threshold_volume
 from .grid import (
-    C_DM, C_E, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CI_ROW,
-    N_AP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PS,
-    N_PT, N_PV, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM, N_WP,
-    N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER, NI_STATUS, NI_TB, NI_VAC,
-    STEP_DT_COLLAPSED, STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED,
+    C_DM, C_P, C_SP, C_SU, C_SV, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER, CI_ROW,
+    D_INDEX, D_WHAT, E_CAUSE, E_KIND, E_NODE, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_UL,
+    F_UR, F_VL, F_VR, FAILED_NODE, MARK_CLOSED, MARK_NONE, MARK_OPENED, MATERIAL_LEFT,
+    MATERIAL_RIGHT, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM,
+    N_CP, N_DAMAGE, N_PGUESS, N_PS, N_PT, N_PV, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM,
+    N_WP, N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER, NI_STATUS, NI_TB, NI_VAC,
+    STEP_DT_COLLAPSED, STEP_OK, STEP_RIEMANN_FAILED, TB_CRACKED, TB_OPENED,
 )
 from .timestep import cfl_bound, choose_time_step
-
-# Face rows of the scratch array: left face V, u, P; right face V, u, P.
-F_VL, F_UL, F_PL, F_VR, F_UR, F_PR = range(6)
-N_FACE_ROWS = 6
-# Failure slots: failing node/cell index, what failed (0 node, 1 cell).
-D_INDEX, D_WHAT = range(2)
-N_FAILURE_SLOTS = 2
-
+from .update import update_cells, update_cells_parallel
 
 @njit(**INLINE)
 def face_volume(params, row, V, P, dV, P_face, half):
@@ -149,9 +129,9 @@ reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
 @njit(**JIT)
 def _record_event(events, n_events, node, kind, cause):
     if n_events < events.shape[0]:
-        events[n_events, 0] = node
-        events[n_events, 1] = kind
-        events[n_events, 2] = cause
+        events[n_events, E_NODE] = node
+        events[n_events, E_KIND] = kind
+        events[n_events, E_CAUSE] = cause
         return n_events + 1
     return n_events
 
@@ -163,8 +143,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     slab ends at these nodes (at most ``dt_max``).
 
     Each node sets its star values; a node that fails sets NI_STATUS, one where a vacuum
-    opens or closes NI_EVENT (1 open, 2 close), and both rows are zero again after the
-    step. The nodes are independent; failures and vacuum events are gathered afterwards
+    opens or closes NI_EVENT (MARK_OPENED, MARK_CLOSED), and both rows are zero again
+    after the step. The nodes are independent; failures and vacuum events are gathered afterwards
     in node order (:func:`_gather_nodes`), so the outcome does not depend on the number
     of threads.
 
@@ -190,8 +170,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             node_f[N_PV, i] = p_v
         gap = node_f[N_XP, i] - node_f[N_XM, i]
         if node_i[NI_VAC, i] != 0 and gap > eps:
-            status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, -1.0)
-            status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, 1.0)
+            status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, MATERIAL_LEFT)
+            status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, MATERIAL_RIGHT)
             if status_l != OK or status_r != OK:
                 node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
                 marked += 1
@@ -209,10 +189,10 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             if order == 2:
                 ut_l = border_velocity_derivative(
                     k_l, w_l, c_l, cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
-                    cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1], -1.0)
+                    cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1], MATERIAL_LEFT)
                 ut_r = border_velocity_derivative(
                     k_r, w_r, c_r, cell_f[C_SU, i] / cell_f[C_DM, i],
-                    cell_f[C_SP, i] / cell_f[C_DM, i], 1.0)
+                    cell_f[C_SP, i] / cell_f[C_DM, i], MATERIAL_RIGHT)
             node_f[N_UTM, i] = ut_l
             node_f[N_UTP, i] = ut_r
             node_f[N_PT, i] = 0.0
@@ -220,52 +200,53 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, cell_f[C_DM, i], w_r))
             continue
         res = solve_node(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v, node_f[N_PGUESS, i])
-        if res[R_STATUS] != OK:
-            node_i[NI_STATUS, i] = res[R_STATUS]
+        if res.status != OK:
+            node_i[NI_STATUS, i] = res.status
             marked += 1
             continue
-        node_f[N_USM, i] = res[R_U_LEFT]
-        node_f[N_USP, i] = res[R_U_RIGHT]
-        node_f[N_PS, i] = res[R_P]
-        node_f[N_VM, i] = res[R_V_LEFT]
-        node_f[N_VP, i] = res[R_V_RIGHT]
-        node_f[N_CM, i] = res[R_C_LEFT]
-        node_f[N_CP, i] = res[R_C_RIGHT]
-        node_i[NI_ITER, i] = res[R_ITERATIONS]
-        if res[R_VACUUM] != 0:
+        node_f[N_USM, i] = res.u_star_left
+        node_f[N_USP, i] = res.u_star_right
+        node_f[N_PS, i] = res.p_star
+        node_f[N_VM, i] = res.v_star_left
+        node_f[N_VP, i] = res.v_star_right
+        node_f[N_CM, i] = res.c_star_left
+        node_f[N_CP, i] = res.c_star_right
+        node_i[NI_ITER, i] = res.iterations
+        if res.vacuum != 0:
             if node_i[NI_VAC, i] == 0:
                 node_i[NI_VAC, i] = 1
-                node_i[NI_CAUSE, i] = 1 if node_i[NI_TB, i] == 1 else 0
-                if node_i[NI_TB, i] == 1:
-                    node_i[NI_TB, i] = 2
+                tuler_butcher = node_i[NI_TB, i] == TB_CRACKED
+                node_i[NI_CAUSE, i] = CAUSE_TULER_BUTCHER if tuler_butcher else CAUSE_RIEMANN
+                if tuler_butcher:
+                    node_i[NI_TB, i] = TB_OPENED
                 if int(params[row_l, PHASE]) == SOLID and int(params[row_r, PHASE]) == SOLID:
                     node_i[NI_CRACKED, i] = 1
-                node_i[NI_EVENT, i] = 1
+                node_i[NI_EVENT, i] = MARK_OPENED
                 marked += 1
         elif node_i[NI_VAC, i] != 0:
             # closed: the slabs move together from now on; the residual offset
             # (below epsilon) stays, so every slab keeps width = V dm exactly
             node_i[NI_VAC, i] = 0
-            node_i[NI_CAUSE, i] = 0
-            node_i[NI_EVENT, i] = 2
+            node_i[NI_CAUSE, i] = CAUSE_RIEMANN
+            node_i[NI_EVENT, i] = MARK_CLOSED
             marked += 1
         du_dt = 0.0
         dp_dt = 0.0
         flat = (cell_f[C_SU, i - 1] == 0.0 and cell_f[C_SP, i - 1] == 0.0
                 and cell_f[C_SU, i] == 0.0 and cell_f[C_SP, i] == 0.0)  # (4.4) gives 0
         # an open vacuum here is narrower than eps (see above)
-        if order == 2 and res[R_VACUUM] == 0 and not flat:
+        if order == 2 and res.vacuum == 0 and not flat:
             du_dt, dp_dt = node_time_derivatives(
-                res[R_KIND_LEFT], res[R_W_LEFT], res[R_C_LEFT],
+                res.kind_left, res.w_left, res.c_star_left,
                 cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
                 cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1],
-                res[R_KIND_RIGHT], res[R_W_RIGHT], res[R_C_RIGHT],
+                res.kind_right, res.w_right, res.c_star_right,
                 cell_f[C_SU, i] / cell_f[C_DM, i], cell_f[C_SP, i] / cell_f[C_DM, i])
         node_f[N_UTM, i] = du_dt
         node_f[N_UTP, i] = du_dt
         node_f[N_PT, i] = dp_dt
-        bound = cfl_bound(dt_max, cfl, cell_f[C_DM, i - 1], res[R_W_LEFT])
-        dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, cell_f[C_DM, i], res[R_W_RIGHT]))
+        bound = cfl_bound(dt_max, cfl, cell_f[C_DM, i - 1], res.w_left)
+        dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, cell_f[C_DM, i], res.w_right))
     if marked == 0:
         return STEP_OK, 0, dt_cfl
     status, n_events = _gather_nodes(node_i, events, diag)
@@ -284,46 +265,31 @@ def _gather_nodes(node_i, events, diag):
         if node_i[NI_STATUS, i] != OK:
             if status == STEP_OK:
                 diag[D_INDEX] = i
-                diag[D_WHAT] = 0
+                diag[D_WHAT] = FAILED_NODE
                 status = STEP_RIEMANN_FAILED
             node_i[NI_STATUS, i] = OK
-        if node_i[NI_EVENT, i] != 0:
+        if node_i[NI_EVENT, i] != MARK_NONE:
             if status == STEP_OK:
-                kind = 1 if node_i[NI_EVENT, i] == 1 else 0
+                kind = EVENT_OPEN if node_i[NI_EVENT, i] == MARK_OPENED else EVENT_CLOSE
                 n_events = _record_event(events, n_events, i, kind, node_i[NI_CAUSE, i])
-            node_i[NI_EVENT, i] = 0
+            node_i[NI_EVENT, i] = MARK_NONE
     return status, n_events
 
 
-@njit(**JIT)
-def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t, eps,
-                   sign, order, events, n_events):
-    """Solve node 0 (``sign`` +1.0: the material lies right of it) or node n (-1.0); set
-    its star values and derivatives. Returns (status, number of events)."""
-    n = cell_f.shape[1]
-    right_end = sign < 0.0
+@njit(**INLINE)
+def _boundary_face(faces, n, right_end):
+    """(node, cell, V, u, P): the boundary node and the face state of its cell."""
     if right_end:
-        i = n
         j = n - 1
-        V = faces[F_VR, j]
-        u = faces[F_UR, j]
-        P = faces[F_PR, j]
-    else:
-        i = 0
-        j = 0
-        V = faces[F_VL, j]
-        u = faces[F_UL, j]
-        P = faces[F_PL, j]
-    row = cell_i[CI_ROW, j]
-    gap = node_f[N_XP, i] - node_f[N_XM, i]
-    p_floor = node_threshold(params, row, row, False)
-    if int(params[row, PHASE]) == SOLID:
-        p_floor = 0.0
-    (status, separated, u_mat, u_out, p_star, p_rate, u_rate, v_star, c_star, w, wave,
-     mode) = boundary_node(params, kind, table, t, row, V, u, P, sign,
-                           node_i[NI_VAC, i] != 0, gap, eps, p_floor)
-    if status != OK:
-        return STEP_RIEMANN_FAILED, n_events
+        return n, j, faces[F_VR, j], faces[F_UR, j], faces[F_PR, j]
+    return 0, 0, faces[F_VL, 0], faces[F_UL, 0], faces[F_PL, 0]
+
+
+@njit(**INLINE)
+def _boundary_separation(node_f, node_i, i, separated, right_end, events, n_events):
+    """Store whether the material has left the wall or piston at node i; an opening or
+    closing is an event (cause CAUSE_RIEMANN). On closing, the outer position joins the
+    material's end. Returns the number of events."""
     was = node_i[NI_VAC, i]
     node_i[NI_VAC, i] = separated
     if separated != was:
@@ -332,26 +298,45 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
                 node_f[N_XM, i] = node_f[N_XP, i]
             else:
                 node_f[N_XP, i] = node_f[N_XM, i]
-        n_events = _record_event(events, n_events, i, separated, 0)
-    du_dr = cell_f[C_SU, j] / cell_f[C_DM, j]
-    dp_dr = cell_f[C_SP, j] / cell_f[C_DM, j]
+        kind = EVENT_OPEN if separated != 0 else EVENT_CLOSE
+        n_events = _record_event(events, n_events, i, kind, CAUSE_RIEMANN)
+    return n_events
+
+
+@njit(**INLINE)
+def _boundary_derivatives(order, mode, separated, wave, w, c_star, du_dr, dp_dr, sign,
+                          p_rate, u_rate):
+    """(du/dt of the material's border, dP/dt, du/dt of the outer side) of a boundary
+    node: the GRP relations (4.6), (4.7) for a free border, (4.4a) on the material's
+    side with the prescribed velocity or pressure rate otherwise (order 2; order 1 keeps
+    the material's zero and only moves a wall or piston left behind at its own rate).
+    Where the material touches the wall or piston both sides move together."""
     ut_mat = 0.0
     pt_mat = 0.0
     ut_out = u_rate if order == 2 else 0.0
     if order == 2:
-        if mode == 0:
+        if mode == BORDER_FREE:
             ut_mat = border_velocity_derivative(wave, w, c_star, du_dr, dp_dr, sign)
-        elif mode == 1:
+        elif mode == BORDER_VELOCITY:
             ut_mat = u_rate
             pt_mat = border_pressure_derivative(wave, w, c_star, du_dr, dp_dr, sign, u_rate)
-        elif mode == 2:
+        elif mode == BORDER_PRESSURE:
             pt_mat = p_rate
             ut_mat = border_velocity_given_pressure(wave, w, c_star, du_dr, dp_dr, sign, p_rate)
             ut_out = ut_mat
-        if separated == 0 and mode != 0:
+        if separated == 0 and mode != BORDER_FREE:
             ut_out = ut_mat
-    if separated == 0 and mode == 0:
+    if separated == 0 and mode == BORDER_FREE:
         ut_out = ut_mat
+    return ut_mat, pt_mat, ut_out
+
+
+@njit(**INLINE)
+def _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
+                    v_star, c_star, w):
+    """The star values of a boundary node: the material's end gets its border values
+    and the leading wave speed W (for (5.10)); the outer end its own velocity, the same
+    V* and C*, and W = 0."""
     if right_end:
         node_f[N_USM, i] = u_mat
         node_f[N_USP, i] = u_out
@@ -378,6 +363,34 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
         node_f[N_VM, i] = v_star
         node_f[N_CM, i] = c_star
         node_f[N_WM, i] = 0.0
+
+
+@njit(**JIT)
+def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t, eps,
+                   sign, order, events, n_events):
+    """Solve node 0 (``sign`` MATERIAL_RIGHT) or node n (MATERIAL_LEFT): the boundary
+    problem (:func:`emuscl.scheme.boundary.boundary_node`), the separation from a wall
+    or piston, the time derivatives and the node's star values. Returns (status,
+    number of events)."""
+    right_end = sign < 0.0
+    i, j, V, u, P = _boundary_face(faces, cell_f.shape[1], right_end)
+    row = cell_i[CI_ROW, j]
+    gap = node_f[N_XP, i] - node_f[N_XM, i]
+    p_floor = node_threshold(params, row, row, False)
+    if int(params[row, PHASE]) == SOLID:
+        p_floor = 0.0
+    (status, separated, u_mat, u_out, p_star, p_rate, u_rate, v_star, c_star, w, wave,
+     mode) = boundary_node(params, kind, table, t, row, V, u, P, sign,
+                           node_i[NI_VAC, i] != 0, gap, eps, p_floor)
+    if status != OK:
+        return STEP_RIEMANN_FAILED, n_events
+    n_events = _boundary_separation(node_f, node_i, i, separated, right_end, events, n_events)
+    du_dr = cell_f[C_SU, j] / cell_f[C_DM, j]
+    dp_dr = cell_f[C_SP, j] / cell_f[C_DM, j]
+    ut_mat, pt_mat, ut_out = _boundary_derivatives(order, mode, separated, wave, w, c_star,
+                                                   du_dr, dp_dr, sign, p_rate, u_rate)
+    _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
+                    v_star, c_star, w)
     return STEP_OK, n_events
 
 
@@ -400,61 +413,10 @@ def _accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
         node_f[N_DAMAGE, i] += damage_rate(params, row_l, mean_p) * dt
         if node_f[N_DAMAGE, i] >= params[row_l, TB_K]:
             node_i[NI_CRACKED, i] = 1
-            node_i[NI_TB, i] = 1
+            node_i[NI_TB, i] = TB_CRACKED
 
 
 accumulate_damage, accumulate_damage_parallel = loop_kernels(_accumulate_damage)
-
-
-def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
-    """Conservative update (5.1) and cell pressures (5.4)-(5.6); the nodes move (5.7) in
-    the next pass (:func:`_new_slopes`), so that they stay where they were when a cell
-    fails.
-
-    ``flags[j]`` becomes 1 where cell j would leave its EOS (that cell is kept); then
-    the first such cell is reported."""
-    failed = 0
-    for j in prange(cell_f.shape[1]):
-        if j < 0:  # never (see emuscl.jit.loop_kernels)
-            continue
-        row = cell_i[CI_ROW, j]
-        lam = dt / cell_f[C_DM, j]
-        u_left = node_f[N_AUP, j]
-        u_right = node_f[N_AUM, j + 1]
-        p_left = node_f[N_AP, j]
-        p_right = node_f[N_AP, j + 1]
-        V_old = cell_f[C_V, j]
-        V_new = V_old + lam * (u_right - u_left)
-        u_new = cell_f[C_U, j] - lam * (p_right - p_left)
-        E_new = cell_f[C_E, j] - lam * (u_right * p_right - u_left * p_left)
-        P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new, E_new)
-        if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
-            flags[j] = 1
-            failed += 1
-            continue
-        flags[j] = 0
-        cell_f[C_V, j] = V_new
-        cell_f[C_U, j] = u_new
-        cell_f[C_E, j] = E_new
-        cell_f[C_P, j] = P_new
-        cell_f[C_TAU, j] = tau_new
-    if failed > 0:
-        return _first_flagged(flags, diag)
-    return STEP_OK
-
-
-update_cells, update_cells_parallel = loop_kernels(_update_cells)
-
-
-@njit(**JIT)
-def _first_flagged(flags, diag):
-    """Report the first cell that failed its update."""
-    for j in range(flags.shape[0]):
-        if flags[j] != 0:
-            diag[D_INDEX] = j
-            diag[D_WHAT] = 1
-            break
-    return STEP_NONFINITE
 
 
 @njit(**JIT)
@@ -481,11 +443,11 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
     for j in prange(n):
         if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
-        node_f[N_XM, j] += node_f[N_AUM, j] * dt
-        node_f[N_XP, j] += node_f[N_AUP, j] * dt
+        node_f[N_XM, j] += node_f[N_AVG_U_MINUS, j] * dt
+        node_f[N_XP, j] += node_f[N_AVG_U_PLUS, j] * dt
         if j == n - 1:
-            node_f[N_XM, n] += node_f[N_AUM, n] * dt
-            node_f[N_XP, n] += node_f[N_AUP, n] * dt
+            node_f[N_XM, n] += node_f[N_AVG_U_MINUS, n] * dt
+            node_f[N_XP, n] += node_f[N_AVG_U_PLUS, n] * dt
         vac_left = node_i[NI_VAC, j] != 0
         vac_right = node_i[NI_VAC, j + 1] != 0
         if order != 2:
@@ -496,8 +458,8 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
             cell_f[C_SP, j] = 0.0
         else:
             row = cell_i[CI_ROW, j]
-            raw_u = node_f[N_AUM, j + 1] - node_f[N_AUP, j]
-            raw_p = node_f[N_AP, j + 1] - node_f[N_AP, j]
+            raw_u = node_f[N_AVG_U_MINUS, j + 1] - node_f[N_AVG_U_PLUS, j]
+            raw_p = node_f[N_AVG_P, j + 1] - node_f[N_AVG_P, j]
             back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
             forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
             back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]
@@ -512,7 +474,7 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
             dp = _van_leer(raw_p, back_p, forward_p)
             dv = 0.0
             if int(params[row, PHASE]) == GAS:
-                raw_v = node_f[N_AVM, j + 1] - node_f[N_AVP, j]
+                raw_v = node_f[N_AVG_V_MINUS, j + 1] - node_f[N_AVG_V_PLUS, j]
                 dv = _van_leer(raw_v, back_v, forward_v)
             V = cell_f[C_V, j]
             # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on
@@ -569,16 +531,16 @@ def finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_rig
     A kernel of its own, so that a cold run can compile it on a second core while it
     compiles the node solver (:mod:`emuscl.scheme.warmup`)."""
     status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[0],
-                                      bc_left, t, eps, 1.0, order, events, n_events)
+                                      bc_left, t, eps, MATERIAL_RIGHT, order, events, n_events)
     if status != STEP_OK:
         diag[D_INDEX] = 0
-        diag[D_WHAT] = 0
+        diag[D_WHAT] = FAILED_NODE
         return status, 0.0, n_events
     status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[1],
-                                      bc_right, t, eps, -1.0, order, events, n_events)
+                                      bc_right, t, eps, MATERIAL_LEFT, order, events, n_events)
     if status != STEP_OK:
         diag[D_INDEX] = node_f.shape[1] - 1
-        diag[D_WHAT] = 0
+        diag[D_WHAT] = FAILED_NODE
         return status, 0.0, n_events
     dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, dt_nodes, eps, threads)
     if not dt > 0.0:

@@ -24,10 +24,11 @@ from numba import njit, prange
 from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, PHASE
 from .grid import (
-    C_DM, C_E, C_U, C_V, CI_ROW, N_AP, N_AUM, N_AUP, N_AVM, N_AVP, N_CM, N_CP,
-    N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM,
-    N_WP, N_XM, N_XP, NI_VAC,
+    C_DM, C_E, C_U, C_V, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
+    N_AVG_V_PLUS, N_CM, N_CP, N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP,
+    N_WM, N_WP, N_XM, N_XP, NI_VAC,
 )
+from .update import half_step_average, updated_energy, updated_velocity, updated_volume
 
 MAX_REDUCTIONS = 60
 
@@ -46,13 +47,13 @@ def average_node(node_f, node_i, i, dt):
     prediction P* + dt (dP/dt)* of its pressure at the end of this step."""
     if 0 < i < node_f.shape[1] - 1 and node_i[NI_VAC, i] == 0:
         node_f[N_PGUESS, i] = node_f[N_PS, i] + dt * node_f[N_PT, i]
-    node_f[N_AUM, i] = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
-    node_f[N_AUP, i] = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
-    node_f[N_AP, i] = node_f[N_PS, i] + 0.5 * dt * node_f[N_PT, i]
+    node_f[N_AVG_U_MINUS, i] = half_step_average(node_f[N_USM, i], node_f[N_UTM, i], dt)
+    node_f[N_AVG_U_PLUS, i] = half_step_average(node_f[N_USP, i], node_f[N_UTP, i], dt)
+    node_f[N_AVG_P, i] = half_step_average(node_f[N_PS, i], node_f[N_PT, i], dt)
     cm = node_f[N_CM, i]
     cp = node_f[N_CP, i]
-    node_f[N_AVM, i] = node_f[N_VM, i] - (0.5 * dt * node_f[N_PT, i] / (cm * cm) if cm > 0.0 else 0.0)
-    node_f[N_AVP, i] = node_f[N_VP, i] - (0.5 * dt * node_f[N_PT, i] / (cp * cp) if cp > 0.0 else 0.0)
+    node_f[N_AVG_V_MINUS, i] = node_f[N_VM, i] - (0.5 * dt * node_f[N_PT, i] / (cm * cm) if cm > 0.0 else 0.0)
+    node_f[N_AVG_V_PLUS, i] = node_f[N_VP, i] - (0.5 * dt * node_f[N_PT, i] / (cp * cp) if cp > 0.0 else 0.0)
 
 
 @njit(**INLINE)
@@ -62,8 +63,8 @@ def closing_time(node_f, node_i, i, dt, eps):
     if node_i[NI_VAC, i] == 0:
         return math.inf
     gap = node_f[N_XP, i] - node_f[N_XM, i]
-    u_minus = node_f[N_USM, i] + 0.5 * dt * node_f[N_UTM, i]
-    u_plus = node_f[N_USP, i] + 0.5 * dt * node_f[N_UTP, i]
+    u_minus = half_step_average(node_f[N_USM, i], node_f[N_UTM, i], dt)
+    u_plus = half_step_average(node_f[N_USP, i], node_f[N_UTP, i], dt)
     closing = u_minus - u_plus
     if closing > 0.0 and gap - closing * dt < -0.5 * eps:
         return (gap + 0.25 * eps) / closing
@@ -86,17 +87,18 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
         if j == n - 1:
             average_node(node_f, node_i, n, dt)
             shorter = min(shorter, closing_time(node_f, node_i, n, dt, eps))
-        u_left = node_f[N_USP, j] + 0.5 * dt * node_f[N_UTP, j]
-        u_right = node_f[N_USM, j + 1] + 0.5 * dt * node_f[N_UTM, j + 1]
+        # node j + 1 may be averaged by another thread: recompute, do not read, its averages
+        u_left = half_step_average(node_f[N_USP, j], node_f[N_UTP, j], dt)
+        u_right = half_step_average(node_f[N_USM, j + 1], node_f[N_UTM, j + 1], dt)
         lam = dt / cell_f[C_DM, j]
-        V_new = cell_f[C_V, j] + lam * (u_right - u_left)
+        V_new = updated_volume(cell_f[C_V, j], lam, u_left, u_right)
         if not V_new > 0.0:
             bad += 1
         elif int(params[cell_i[CI_ROW, j], PHASE]) == GAS:
-            p_left = node_f[N_PS, j] + 0.5 * dt * node_f[N_PT, j]
-            p_right = node_f[N_PS, j + 1] + 0.5 * dt * node_f[N_PT, j + 1]
-            u_new = cell_f[C_U, j] - lam * (p_right - p_left)
-            E_new = cell_f[C_E, j] - lam * (u_right * p_right - u_left * p_left)
+            p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
+            p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
+            u_new = updated_velocity(cell_f[C_U, j], lam, p_left, p_right)
+            E_new = updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right)
             if not E_new - 0.5 * u_new * u_new > 0.0:
                 bad += 1
     if bad > 0:

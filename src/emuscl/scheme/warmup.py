@@ -1,10 +1,9 @@
 """Compile a run's kernels on two cores when Numba's cache is empty.
 
 A first run (a fresh install, or any change to a kernel's source) spends most of its
-time compiling: about 17 s for the explosion example on this project's 2-core machine,
-one core busy, the node solver alone 7 s of it. The step's other kernels (the two end
-nodes, the time step, damage, the update, the slopes, the diagnostics) are independent
-of the node solver, so :func:`start` hands them to a helper process that compiles them
+time compiling, on one core, the node solver the largest part of it (measured in
+``docs/kernels.md``). The step's other kernels (the two end nodes, the time step,
+damage, the update, the slopes, the diagnostics) are independent of the node solver, so :func:`start` hands them to a helper process that compiles them
 into the cache (:func:`emuscl.scheme.run.compile_other_passes`) while the run compiles
 the face reconstruction and the node solver; when the run reaches those kernels it loads
 them from the cache instead of compiling them. Nothing else changes: the cache is

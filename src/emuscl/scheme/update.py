@@ -1,0 +1,94 @@
+"""The conservative update (5.1) of the cells with the time-averaged node values (5.1d,e).
+
+Its one home: :func:`update_cells` applies it at the end of a step, and the step
+check of :mod:`emuscl.scheme.timestep` (5.11) evaluates it at a candidate step with the
+same helpers, so both see the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from ..eos import cell_pressure
+from ..jit import INLINE, JIT, loop_kernels
+from .grid import (
+    C_DM, C_E, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, FAILED_CELL, N_AVG_P,
+    N_AVG_U_MINUS, N_AVG_U_PLUS, STEP_NONFINITE, STEP_OK,
+)
+
+
+@njit(**INLINE)
+def half_step_average(value, rate, dt):
+    """The mean over a step of a star value that changes at ``rate`` (5.1d,e)."""
+    return value + 0.5 * dt * rate
+
+
+@njit(**INLINE)
+def updated_volume(V, lam, u_left, u_right):
+    """(5.1a): V + (dt/dm) (<u>_right - <u>_left); ``lam`` is dt/dm."""
+    return V + lam * (u_right - u_left)
+
+
+@njit(**INLINE)
+def updated_velocity(u, lam, p_left, p_right):
+    """(5.1b): u - (dt/dm) (<P>_right - <P>_left)."""
+    return u - lam * (p_right - p_left)
+
+
+@njit(**INLINE)
+def updated_energy(E, lam, u_left, u_right, p_left, p_right):
+    """(5.1c): E - (dt/dm) (<u P>_right - <u P>_left) with <u P> = <u><P>."""
+    return E - lam * (u_right * p_right - u_left * p_left)
+
+
+def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
+    """Conservative update (5.1) and cell pressures (5.4)-(5.6); the nodes move (5.7) in
+    the next pass (:func:`emuscl.scheme.step.new_slopes`), so that they stay where they
+    were when a cell fails.
+
+    ``flags[j]`` becomes 1 where cell j would leave its EOS (that cell is kept); then
+    the first such cell is reported."""
+    failed = 0
+    for j in prange(cell_f.shape[1]):
+        if j < 0:  # never (see emuscl.jit.loop_kernels)
+            continue
+        row = cell_i[CI_ROW, j]
+        lam = dt / cell_f[C_DM, j]
+        u_left = node_f[N_AVG_U_PLUS, j]
+        u_right = node_f[N_AVG_U_MINUS, j + 1]
+        p_left = node_f[N_AVG_P, j]
+        p_right = node_f[N_AVG_P, j + 1]
+        V_old = cell_f[C_V, j]
+        V_new = updated_volume(V_old, lam, u_left, u_right)
+        u_new = updated_velocity(cell_f[C_U, j], lam, p_left, p_right)
+        E_new = updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right)
+        P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new, E_new)
+        if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
+            flags[j] = 1
+            failed += 1
+            continue
+        flags[j] = 0
+        cell_f[C_V, j] = V_new
+        cell_f[C_U, j] = u_new
+        cell_f[C_E, j] = E_new
+        cell_f[C_P, j] = P_new
+        cell_f[C_TAU, j] = tau_new
+    if failed > 0:
+        return _first_flagged(flags, diag)
+    return STEP_OK
+
+
+update_cells, update_cells_parallel = loop_kernels(_update_cells)
+
+
+@njit(**JIT)
+def _first_flagged(flags, diag):
+    """Report the first cell that failed its update."""
+    for j in range(flags.shape[0]):
+        if flags[j] != 0:
+            diag[D_INDEX] = j
+            diag[D_WHAT] = FAILED_CELL
+            break
+    return STEP_NONFINITE
