@@ -18,7 +18,7 @@ import pytest
 from emuscl import materials as mats
 from emuscl.eos import solid_tau
 from emuscl.materials import RHO_A
-from emuscl.riemann.exact import OK, solve_node
+from emuscl.riemann.exact import MATERIAL_LEFT, MATERIAL_RIGHT, OK, solve_node
 from emuscl.riemann.grp import (
     border_pressure_derivative,
     border_velocity_derivative,
@@ -27,7 +27,6 @@ from emuscl.riemann.grp import (
 )
 from emuscl.riemann.sample import sample
 from emuscl.riemann.wavecurves import ELASTIC_RAREFACTION, NO_WAVE, RAREFACTION
-from emuscl.scheme.grid import MATERIAL_LEFT, MATERIAL_RIGHT
 
 # (material, left (rho, p), right p, the left wave's pattern): a rarefaction moves left.
 FANS = {

@@ -5,8 +5,9 @@ Python API::
     sim = Simulation.from_deck("examples/riemann_I.toml")
     ds = sim.run("out.nc")          # xarray.Dataset of the output file
 
-The loop itself is the kernel :func:`emuscl.scheme.step.advance`; this module only
-prepares arrays, decides when frames are due, buffers step diagnostics and reports.
+The steps are taken by the one step driver :func:`emuscl.scheme.driver.advance_until`;
+this module only prepares arrays, decides when frames are due, buffers step
+diagnostics and reports.
 """
 
 from __future__ import annotations

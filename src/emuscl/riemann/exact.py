@@ -56,6 +56,12 @@ OK = 0
 NOT_CONVERGED = 1
 INVALID_STATE = 2
 
+# Which side of a node a one-sided problem's material lies on (the float ``sign`` of
+# free_border and solve_side_given_*; u* = u + sign f): right of it (the domain's left
+# end, a vacuum's right border) or left of it.
+MATERIAL_RIGHT = 1.0
+MATERIAL_LEFT = -1.0
+
 #: The result of :func:`solve_node` (the module docstring lists the fields).
 NodeSolution = namedtuple("NodeSolution", (
     "status", "vacuum", "p_star", "u_star_left", "u_star_right", "v_star_left",
@@ -85,8 +91,9 @@ def state_is_valid(params, row, V, u, P):
 def free_border(side, u, sign):
     """The border of a material next to a vacuum (3.15), P* = 0: (u*, V*, C*, W, kind).
 
-    ``sign`` is +1.0 when the material lies right of the node (u* = u + f(0)), -1.0 when
-    it lies left (u* = u - f(0)); a float, so that Numba compiles this once."""
+    ``sign`` is MATERIAL_RIGHT when the material lies right of the node
+    (u* = u + f(0)), MATERIAL_LEFT when it lies left (u* = u - f(0)); a float, so that
+    Numba compiles this once."""
     f, df = wave_curve(side, 0.0)
     v_star, c_star, kind, w, b, c, d = side_waves(side, 0.0)
     return u + sign * f, v_star, c_star, w, kind
@@ -106,9 +113,9 @@ def _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations):
     kind_left = NO_WAVE
     kind_right = NO_WAVE
     if has_left:
-        u_left, v_left, c_left, w_left, kind_left = free_border(side_l, u_l, -1.0)
+        u_left, v_left, c_left, w_left, kind_left = free_border(side_l, u_l, MATERIAL_LEFT)
     if has_right:
-        u_right, v_right, c_right, w_right, kind_right = free_border(side_r, u_r, 1.0)
+        u_right, v_right, c_right, w_right, kind_right = free_border(side_r, u_r, MATERIAL_RIGHT)
     if not has_left:
         u_left = u_right
     if not has_right:
@@ -404,8 +411,8 @@ def _star_solution(side_l, side_r, u_l, u_r, P, fl, fr, iterations):
 def solve_side_given_pressure(params, row, V, u, P, P_star, sign):
     """One-sided problem with the star pressure prescribed (pressure boundary).
 
-    The material lies on side ``sign`` of the node: +1.0 to the right (u* = u + f),
-    -1.0 to the left (u* = u - f). Returns (status, u_star, V_star, C_star, W_lead).
+    The material lies on side ``sign`` of the node: MATERIAL_RIGHT (+1.0, u* = u + f) or
+    MATERIAL_LEFT (-1.0, u* = u - f). Returns (status, u_star, V_star, C_star, W_lead).
     """
     if not state_is_valid(params, row, V, u, P):
         return INVALID_STATE, math.nan, math.nan, math.nan, math.nan

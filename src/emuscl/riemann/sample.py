@@ -54,7 +54,7 @@ from numba import njit
 from ..eos import curve_dp
 from ..jit import JIT, JIT_ALLOCATING
 from ..materials import GAS
-from .exact import OK, solve_node
+from .exact import MATERIAL_LEFT, MATERIAL_RIGHT, OK, solve_node
 from .wavecurves import (
     ELASTIC_PLASTIC_RAREFACTION,
     ELASTIC_PLASTIC_SHOCKS,
@@ -87,8 +87,8 @@ WV_V_STAR, WV_C_STAR, WV_KIND, WV_A, WV_B, WV_C, WV_D = range(7)
 def solve_structure(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v):
     """Solve the node problem and summarise both sides for sampling.
 
-    Returns ``(result, side_l, side_r, waves_l, waves_r)``: ``result`` the :class:`~emuscl.riemann.exact.NodeSolution` of
-    :func:`~emuscl.riemann.exact.solve_node`, the side tuples (with ``P_3`` where the
+    Returns ``(result, side_l, side_r, waves_l, waves_r)``: ``result`` the
+    :class:`~emuscl.riemann.exact.NodeSolution` of :func:`~emuscl.riemann.exact.solve_node`, the side tuples (with ``P_3`` where the
     star pressure needs it) and each side's ``side_waves`` tuple ``(V*, C*, kind, a, b,
     c, d)`` with speed magnitudes. For a vacuum side (row -1) its side and waves tuples
     are placeholders (kind 0).
@@ -224,12 +224,12 @@ def _sample_point(structure, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, xi):
     if left:
         if row_l < 0:
             return math.inf, math.nan, 0.0
-        return _side_point(side_l, waves_l, u_l, -1.0, result.v_star_left, result.u_star_left,
-                           result.p_star, -xi)
+        return _side_point(side_l, waves_l, u_l, MATERIAL_LEFT, result.v_star_left,
+                           result.u_star_left, result.p_star, -xi)
     if row_r < 0:
         return math.inf, math.nan, 0.0
-    return _side_point(side_r, waves_r, u_r, 1.0, result.v_star_right, result.u_star_right,
-                       result.p_star, xi)
+    return _side_point(side_r, waves_r, u_r, MATERIAL_RIGHT, result.v_star_right,
+                       result.u_star_right, result.p_star, xi)
 
 
 @njit(**JIT)

@@ -87,20 +87,24 @@ nodes fold theirs into the step bound (5.10) as they are solved (``cfl_bound``).
 
 Node int rows ``node_i``:
 
-===========  ==============================================  ========================  ==================
-row          holds                                           written by                read by
-===========  ==============================================  ========================  ==================
-NI_VAC       1 while a vacuum is open at the node (3.2)      node solves               most kernels
-NI_CRACKED   1 once the node has cracked: phi = 0 in (2.11)  solve_interior_nodes,     node solves,
-                                                             accumulate_damage         accumulate_damage,
-                                                                                       step_diagnostics
-NI_ITER      Newton iterations of the node's last solve      solve_interior_nodes      benchmarks
-NI_TB        Tuler-Butcher state ``TB_*`` (5.3b)             accumulate_damage,        solve_interior_nodes
-                                                             solve_interior_nodes
-NI_STATUS    the node solve's failure status (scratch)       solve_interior_nodes      _gather_nodes
-NI_EVENT     ``MARK_*``: vacuum opened/closed (scratch)      solve_interior_nodes      _gather_nodes
-NI_CAUSE     ``CAUSE_*`` of the node's open vacuum           solve_interior_nodes      _gather_nodes
-===========  ==============================================  ========================  ==================
+==========  ========================================  ==================  ==================
+row         holds                                     written by          read by
+==========  ========================================  ==================  ==================
+NI_VAC      1 while a vacuum is open at the node      node solves         most kernels
+            (3.2)
+NI_CRACKED  1 once the node has cracked: phi = 0 in   interior solves,    node solves,
+            (2.11)                                    accumulate_damage   accumulate_damage,
+                                                                          step_diagnostics
+NI_ITER     Newton iterations of the last solve       interior solves     benchmarks
+NI_TB       Tuler-Butcher state ``TB_*`` (5.3b)       accumulate_damage,  interior solves
+                                                      interior solves
+NI_STATUS   the solve's failure status (scratch)      interior solves     _gather_nodes
+NI_EVENT    ``MARK_*``: opened/closed (scratch)       interior solves     _gather_nodes
+NI_CAUSE    ``CAUSE_*`` of the node's open vacuum     interior solves     _gather_nodes
+==========  ========================================  ==================  ==================
+
+"interior solves" is ``solve_interior_nodes`` (nodes 1..n-1), "node solves" it and
+``solve_boundary`` (nodes 0 and n).
 
 The two scratch rows are zero again after every step (``_gather_nodes`` clears them).
 """
@@ -135,11 +139,6 @@ EVENT_CLOSE, EVENT_OPEN = 0, 1
 # problem (F(p_v) >= 0, (3.2)/(5.3a): spall or cavitation at the threshold p_v), or a
 # Tuler-Butcher crack (5.3b) that set p_v to 0. Closings record CAUSE_RIEMANN.
 CAUSE_RIEMANN, CAUSE_TULER_BUTCHER = 0, 1
-
-# Which side of a boundary node the material lies on (the kernels' float ``sign``):
-# right of it (node 0, the domain's left end) or left of it (node n).
-MATERIAL_RIGHT = 1.0
-MATERIAL_LEFT = -1.0
 
 # Scratch arrays of a run (owned by :class:`emuscl.scheme.driver.Workspace`).
 # Face rows: the left face's V, u, P and the right face's V, u, P of every cell (5.2a,b).

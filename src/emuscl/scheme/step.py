@@ -30,7 +30,7 @@ from numba import njit, prange
 from ..eos import clipped_tau, curve_constants, curve_delta, minimum_pressure, water_volume, yield_deltas
 from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
-from ..riemann.exact import OK, solve_node
+from ..riemann.exact import MATERIAL_LEFT, MATERIAL_RIGHT, OK, solve_node
 from ..riemann.grp import (
     border_pressure_derivative,
     border_velocity_derivative,
@@ -44,8 +44,8 @@ from .fracture import damage_rate, has_fatigue, node_threshold, threshold_volume
 from .grid import (
     C_DM, C_P, C_SP, C_SU, C_SV, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER, CI_ROW,
     D_INDEX, D_WHAT, E_CAUSE, E_KIND, E_NODE, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_UL,
-    F_UR, F_VL, F_VR, FAILED_NODE, MARK_CLOSED, MARK_NONE, MARK_OPENED, MATERIAL_LEFT,
-    MATERIAL_RIGHT, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM,
+    F_UR, F_VL, F_VR, FAILED_NODE, MARK_CLOSED, MARK_NONE, MARK_OPENED,
+    N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM,
     N_CP, N_DAMAGE, N_PGUESS, N_PS, N_PT, N_PV, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM,
     N_WP, N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER, NI_STATUS, NI_TB, NI_VAC,
     STEP_DT_COLLAPSED, STEP_OK, STEP_RIEMANN_FAILED, TB_CRACKED, TB_OPENED,
@@ -170,8 +170,10 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             node_f[N_PV, i] = p_v
         gap = node_f[N_XP, i] - node_f[N_XM, i]
         if node_i[NI_VAC, i] != 0 and gap > eps:
-            status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl, MATERIAL_LEFT)
-            status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr, MATERIAL_RIGHT)
+            status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl,
+                                                             MATERIAL_LEFT)
+            status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr,
+                                                             MATERIAL_RIGHT)
             if status_l != OK or status_r != OK:
                 node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
                 marked += 1

@@ -3,10 +3,11 @@
 A first run (a fresh install, or any change to a kernel's source) spends most of its
 time compiling, on one core, the node solver the largest part of it (measured in
 ``docs/kernels.md``). The step's other kernels (the two end nodes, the time step,
-damage, the update, the slopes, the diagnostics) are independent of the node solver, so :func:`start` hands them to a helper process that compiles them
-into the cache (:func:`emuscl.scheme.run.compile_other_passes`) while the run compiles
-the face reconstruction and the node solver; when the run reaches those kernels it loads
-them from the cache instead of compiling them. Nothing else changes: the cache is
+damage, the update, the slopes, the diagnostics) are independent of the node solver,
+so :func:`start` hands them to a helper process that compiles them into the cache
+(:func:`emuscl.scheme.run.compile_other_passes`) while the run compiles the face
+reconstruction and the node solver; when the run reaches those kernels it loads them
+from the cache instead of compiling them. Nothing else changes: the cache is
 Numba's own, and a kernel the helper has not finished in time is simply compiled by the
 run as before.
 
