@@ -1,8 +1,8 @@
 """Boundary nodes: vacuum (free surface), rigid wall, transmissive, velocity u(t),
-pressure p(t).
+pressure p(t); :func:`solve_boundary` solves node 0 or node n of a step.
 
-The material lies on side ``sign`` of the boundary node (+1: right, the domain's left
-end; -1: left, the domain's right end). A wall or piston that the material would have
+The material lies on side ``sign`` of the boundary node (MATERIAL_RIGHT: the domain's
+left end; MATERIAL_LEFT: the domain's right end). A wall or piston that the material would have
 to pull is left behind: the boundary node opens like an interior vacuum node (its
 ``x`` on the outer side follows the wall) and closes again when the material returns.
 """
@@ -14,7 +14,8 @@ import math
 from numba import njit
 
 from ..eos import lagrangian_sound_speed
-from ..jit import JIT
+from ..jit import INLINE, JIT
+from ..materials import PHASE, SOLID
 from ..riemann.exact import (
     INVALID_STATE,
     OK,
@@ -23,8 +24,20 @@ from ..riemann.exact import (
     solve_side_given_velocity,
     state_is_valid,
 )
+from ..riemann.grp import (
+    border_pressure_derivative,
+    border_velocity_derivative,
+    border_velocity_given_pressure,
+)
 from ..riemann.wavecurves import NO_WAVE, SHOCK, side_state
-from .grid import BC_PRESSURE, BC_TRANSMISSIVE, BC_VACUUM
+from .events import record_event
+from .fracture import node_threshold
+from .grid import (
+    BC_PRESSURE, BC_TRANSMISSIVE, BC_VACUUM, C_DM, C_SP, C_SU, CAUSE_RIEMANN, CI_ROW,
+    EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR, N_CM, N_CP, N_PS, N_PT,
+    N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM, N_WP, N_XM, N_XP, NI_VAC, STEP_OK,
+    STEP_RIEMANN_FAILED,
+)
 
 # How a boundary node's border is held (the ``mode`` of :func:`boundary_node`): free,
 # P* = 0 (a vacuum, or a wall or piston the material has left, (4.7)); at a prescribed
@@ -93,3 +106,121 @@ def boundary_node(params, kind, table, t, row, V, u, P, sign, separated, gap, ep
     if math.isnan(p_star):  # the material moves away faster than the wall: it separates
         return OK, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, SHOCK, BORDER_FREE
     return OK, 0, value, value, p_star, 0.0, rate, v_star, c_star, w, SHOCK, BORDER_VELOCITY
+
+
+@njit(**INLINE)
+def _boundary_face(faces, n, right_end):
+    """(node, cell, V, u, P): the boundary node and the face state of its cell."""
+    if right_end:
+        j = n - 1
+        return n, j, faces[F_VR, j], faces[F_UR, j], faces[F_PR, j]
+    return 0, 0, faces[F_VL, 0], faces[F_UL, 0], faces[F_PL, 0]
+
+
+@njit(**INLINE)
+def _boundary_separation(node_f, node_i, i, separated, right_end, events, n_events):
+    """Store whether the material has left the wall or piston at node i; an opening or
+    closing is an event (cause CAUSE_RIEMANN). On closing, the outer position joins the
+    material's end. Returns the number of events."""
+    was = node_i[NI_VAC, i]
+    node_i[NI_VAC, i] = separated
+    if separated != was:
+        if separated == 0:
+            if right_end:
+                node_f[N_XM, i] = node_f[N_XP, i]
+            else:
+                node_f[N_XP, i] = node_f[N_XM, i]
+        kind = EVENT_OPEN if separated != 0 else EVENT_CLOSE
+        n_events = record_event(events, n_events, i, kind, CAUSE_RIEMANN)
+    return n_events
+
+
+@njit(**INLINE)
+def _boundary_derivatives(order, mode, separated, wave, w, c_star, du_dr, dp_dr, sign,
+                          p_rate, u_rate):
+    """(du/dt of the material's border, dP/dt, du/dt of the outer side) of a boundary
+    node: the GRP relations (4.6), (4.7) for a free border, (4.4a) on the material's
+    side with the prescribed velocity or pressure rate otherwise (order 2; order 1 keeps
+    the material's zero and only moves a wall or piston left behind at its own rate).
+    Where the material touches the wall or piston both sides move together."""
+    ut_mat = 0.0
+    pt_mat = 0.0
+    ut_out = u_rate if order == 2 else 0.0
+    if order == 2:
+        if mode == BORDER_FREE:
+            ut_mat = border_velocity_derivative(wave, w, c_star, du_dr, dp_dr, sign)
+        elif mode == BORDER_VELOCITY:
+            ut_mat = u_rate
+            pt_mat = border_pressure_derivative(wave, w, c_star, du_dr, dp_dr, sign, u_rate)
+        elif mode == BORDER_PRESSURE:
+            pt_mat = p_rate
+            ut_mat = border_velocity_given_pressure(wave, w, c_star, du_dr, dp_dr, sign, p_rate)
+            ut_out = ut_mat
+        if separated == 0 and mode != BORDER_FREE:
+            ut_out = ut_mat
+    if separated == 0 and mode == BORDER_FREE:
+        ut_out = ut_mat
+    return ut_mat, pt_mat, ut_out
+
+
+@njit(**INLINE)
+def _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
+                    v_star, c_star, w):
+    """The star values of a boundary node: the material's end gets its border values
+    and the leading wave speed W (for (5.10)); the outer end its own velocity, the same
+    V* and C*, and W = 0."""
+    if right_end:
+        node_f[N_USM, i] = u_mat
+        node_f[N_USP, i] = u_out
+        node_f[N_PS, i] = p_star
+        node_f[N_UTM, i] = ut_mat
+        node_f[N_UTP, i] = ut_out
+        node_f[N_PT, i] = pt_mat
+        node_f[N_VM, i] = v_star
+        node_f[N_CM, i] = c_star
+        node_f[N_WM, i] = w
+        node_f[N_VP, i] = v_star
+        node_f[N_CP, i] = c_star
+        node_f[N_WP, i] = 0.0
+    else:
+        node_f[N_USP, i] = u_mat
+        node_f[N_USM, i] = u_out
+        node_f[N_PS, i] = p_star
+        node_f[N_UTP, i] = ut_mat
+        node_f[N_UTM, i] = ut_out
+        node_f[N_PT, i] = pt_mat
+        node_f[N_VP, i] = v_star
+        node_f[N_CP, i] = c_star
+        node_f[N_WP, i] = w
+        node_f[N_VM, i] = v_star
+        node_f[N_CM, i] = c_star
+        node_f[N_WM, i] = 0.0
+
+
+@njit(**JIT)
+def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t, eps,
+                   sign, order, events, n_events):
+    """Solve node 0 (``sign`` MATERIAL_RIGHT) or node n (MATERIAL_LEFT): the boundary
+    problem (:func:`boundary_node`), the separation from a wall
+    or piston, the time derivatives and the node's star values. Returns (status,
+    number of events)."""
+    right_end = sign < 0.0
+    i, j, V, u, P = _boundary_face(faces, cell_f.shape[1], right_end)
+    row = cell_i[CI_ROW, j]
+    gap = node_f[N_XP, i] - node_f[N_XM, i]
+    p_floor = node_threshold(params, row, row, False)
+    if int(params[row, PHASE]) == SOLID:
+        p_floor = 0.0
+    (status, separated, u_mat, u_out, p_star, p_rate, u_rate, v_star, c_star, w, wave,
+     mode) = boundary_node(params, kind, table, t, row, V, u, P, sign,
+                           node_i[NI_VAC, i] != 0, gap, eps, p_floor)
+    if status != OK:
+        return STEP_RIEMANN_FAILED, n_events
+    n_events = _boundary_separation(node_f, node_i, i, separated, right_end, events, n_events)
+    du_dr = cell_f[C_SU, j] / cell_f[C_DM, j]
+    dp_dr = cell_f[C_SP, j] / cell_f[C_DM, j]
+    ut_mat, pt_mat, ut_out = _boundary_derivatives(order, mode, separated, wave, w, c_star,
+                                                   du_dr, dp_dr, sign, p_rate, u_rate)
+    _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
+                    v_star, c_star, w)
+    return STEP_OK, n_events

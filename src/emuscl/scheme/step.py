@@ -27,28 +27,24 @@ import math
 
 from numba import njit, prange
 
-from ..eos import clipped_tau, curve_constants, curve_delta, minimum_pressure, water_volume, yield_deltas
+from ..eos import (
+    clipped_tau, curve_constants, curve_delta, minimum_pressure, water_volume, yield_deltas,
+)
 from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
 from ..riemann.exact import MATERIAL_LEFT, MATERIAL_RIGHT, OK, solve_node
-from ..riemann.grp import (
-    border_pressure_derivative,
-    border_velocity_derivative,
-    border_velocity_given_pressure,
-    node_time_derivatives,
-)
-from .boundary import (
-    BORDER_FREE, BORDER_PRESSURE, BORDER_VELOCITY, boundary_node, free_surface,
-)
+from ..riemann.grp import border_velocity_derivative, node_time_derivatives
+from .boundary import free_surface, solve_boundary
+from .events import record_event
 from .fracture import damage_rate, has_fatigue, node_threshold, threshold_volume
 from .grid import (
     C_DM, C_P, C_SP, C_SU, C_SV, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER, CI_ROW,
-    D_INDEX, D_WHAT, E_CAUSE, E_KIND, E_NODE, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_UL,
-    F_UR, F_VL, F_VR, FAILED_NODE, MARK_CLOSED, MARK_NONE, MARK_OPENED,
-    N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM,
-    N_CP, N_DAMAGE, N_PGUESS, N_PS, N_PT, N_PV, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM,
-    N_WP, N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER, NI_STATUS, NI_TB, NI_VAC,
-    STEP_DT_COLLAPSED, STEP_OK, STEP_RIEMANN_FAILED, TB_CRACKED, TB_OPENED,
+    D_INDEX, D_WHAT, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR,
+    FAILED_NODE, MARK_CLOSED, MARK_NONE, MARK_OPENED, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS,
+    N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PS, N_PT, N_PV, N_USM,
+    N_USP, N_UTM, N_UTP, N_VM, N_VP, N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER,
+    NI_STATUS, NI_TB, NI_VAC, STEP_DT_COLLAPSED, STEP_OK, STEP_RIEMANN_FAILED, TB_CRACKED,
+    TB_OPENED,
 )
 from .timestep import cfl_bound, choose_time_step
 from .update import update_cells, update_cells_parallel
@@ -124,16 +120,6 @@ def _reconstruct_faces(params, cell_f, cell_i, faces):
 
 
 reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
-
-
-@njit(**JIT)
-def _record_event(events, n_events, node, kind, cause):
-    if n_events < events.shape[0]:
-        events[n_events, E_NODE] = node
-        events[n_events, E_KIND] = kind
-        events[n_events, E_CAUSE] = cause
-        return n_events + 1
-    return n_events
 
 
 def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl,
@@ -273,127 +259,9 @@ def _gather_nodes(node_i, events, diag):
         if node_i[NI_EVENT, i] != MARK_NONE:
             if status == STEP_OK:
                 kind = EVENT_OPEN if node_i[NI_EVENT, i] == MARK_OPENED else EVENT_CLOSE
-                n_events = _record_event(events, n_events, i, kind, node_i[NI_CAUSE, i])
+                n_events = record_event(events, n_events, i, kind, node_i[NI_CAUSE, i])
             node_i[NI_EVENT, i] = MARK_NONE
     return status, n_events
-
-
-@njit(**INLINE)
-def _boundary_face(faces, n, right_end):
-    """(node, cell, V, u, P): the boundary node and the face state of its cell."""
-    if right_end:
-        j = n - 1
-        return n, j, faces[F_VR, j], faces[F_UR, j], faces[F_PR, j]
-    return 0, 0, faces[F_VL, 0], faces[F_UL, 0], faces[F_PL, 0]
-
-
-@njit(**INLINE)
-def _boundary_separation(node_f, node_i, i, separated, right_end, events, n_events):
-    """Store whether the material has left the wall or piston at node i; an opening or
-    closing is an event (cause CAUSE_RIEMANN). On closing, the outer position joins the
-    material's end. Returns the number of events."""
-    was = node_i[NI_VAC, i]
-    node_i[NI_VAC, i] = separated
-    if separated != was:
-        if separated == 0:
-            if right_end:
-                node_f[N_XM, i] = node_f[N_XP, i]
-            else:
-                node_f[N_XP, i] = node_f[N_XM, i]
-        kind = EVENT_OPEN if separated != 0 else EVENT_CLOSE
-        n_events = _record_event(events, n_events, i, kind, CAUSE_RIEMANN)
-    return n_events
-
-
-@njit(**INLINE)
-def _boundary_derivatives(order, mode, separated, wave, w, c_star, du_dr, dp_dr, sign,
-                          p_rate, u_rate):
-    """(du/dt of the material's border, dP/dt, du/dt of the outer side) of a boundary
-    node: the GRP relations (4.6), (4.7) for a free border, (4.4a) on the material's
-    side with the prescribed velocity or pressure rate otherwise (order 2; order 1 keeps
-    the material's zero and only moves a wall or piston left behind at its own rate).
-    Where the material touches the wall or piston both sides move together."""
-    ut_mat = 0.0
-    pt_mat = 0.0
-    ut_out = u_rate if order == 2 else 0.0
-    if order == 2:
-        if mode == BORDER_FREE:
-            ut_mat = border_velocity_derivative(wave, w, c_star, du_dr, dp_dr, sign)
-        elif mode == BORDER_VELOCITY:
-            ut_mat = u_rate
-            pt_mat = border_pressure_derivative(wave, w, c_star, du_dr, dp_dr, sign, u_rate)
-        elif mode == BORDER_PRESSURE:
-            pt_mat = p_rate
-            ut_mat = border_velocity_given_pressure(wave, w, c_star, du_dr, dp_dr, sign, p_rate)
-            ut_out = ut_mat
-        if separated == 0 and mode != BORDER_FREE:
-            ut_out = ut_mat
-    if separated == 0 and mode == BORDER_FREE:
-        ut_out = ut_mat
-    return ut_mat, pt_mat, ut_out
-
-
-@njit(**INLINE)
-def _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
-                    v_star, c_star, w):
-    """The star values of a boundary node: the material's end gets its border values
-    and the leading wave speed W (for (5.10)); the outer end its own velocity, the same
-    V* and C*, and W = 0."""
-    if right_end:
-        node_f[N_USM, i] = u_mat
-        node_f[N_USP, i] = u_out
-        node_f[N_PS, i] = p_star
-        node_f[N_UTM, i] = ut_mat
-        node_f[N_UTP, i] = ut_out
-        node_f[N_PT, i] = pt_mat
-        node_f[N_VM, i] = v_star
-        node_f[N_CM, i] = c_star
-        node_f[N_WM, i] = w
-        node_f[N_VP, i] = v_star
-        node_f[N_CP, i] = c_star
-        node_f[N_WP, i] = 0.0
-    else:
-        node_f[N_USP, i] = u_mat
-        node_f[N_USM, i] = u_out
-        node_f[N_PS, i] = p_star
-        node_f[N_UTP, i] = ut_mat
-        node_f[N_UTM, i] = ut_out
-        node_f[N_PT, i] = pt_mat
-        node_f[N_VP, i] = v_star
-        node_f[N_CP, i] = c_star
-        node_f[N_WP, i] = w
-        node_f[N_VM, i] = v_star
-        node_f[N_CM, i] = c_star
-        node_f[N_WM, i] = 0.0
-
-
-@njit(**JIT)
-def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t, eps,
-                   sign, order, events, n_events):
-    """Solve node 0 (``sign`` MATERIAL_RIGHT) or node n (MATERIAL_LEFT): the boundary
-    problem (:func:`emuscl.scheme.boundary.boundary_node`), the separation from a wall
-    or piston, the time derivatives and the node's star values. Returns (status,
-    number of events)."""
-    right_end = sign < 0.0
-    i, j, V, u, P = _boundary_face(faces, cell_f.shape[1], right_end)
-    row = cell_i[CI_ROW, j]
-    gap = node_f[N_XP, i] - node_f[N_XM, i]
-    p_floor = node_threshold(params, row, row, False)
-    if int(params[row, PHASE]) == SOLID:
-        p_floor = 0.0
-    (status, separated, u_mat, u_out, p_star, p_rate, u_rate, v_star, c_star, w, wave,
-     mode) = boundary_node(params, kind, table, t, row, V, u, P, sign,
-                           node_i[NI_VAC, i] != 0, gap, eps, p_floor)
-    if status != OK:
-        return STEP_RIEMANN_FAILED, n_events
-    n_events = _boundary_separation(node_f, node_i, i, separated, right_end, events, n_events)
-    du_dr = cell_f[C_SU, j] / cell_f[C_DM, j]
-    dp_dr = cell_f[C_SP, j] / cell_f[C_DM, j]
-    ut_mat, pt_mat, ut_out = _boundary_derivatives(order, mode, separated, wave, w, c_star,
-                                                   du_dr, dp_dr, sign, p_rate, u_rate)
-    _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
-                    v_star, c_star, w)
-    return STEP_OK, n_events
 
 
 def _accumulate_damage(params, cell_f, cell_i, node_f, node_i, dt):
