@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from emuscl import materials as mats
+from emuscl.analysis import CAVITATION, SPALL, event_node_kinds
 from emuscl.deck import load_deck
 from emuscl.riemann.solution import solve
+from emuscl.scheme.grid import EVENT_OPEN
 from emuscl.simulation import Simulation
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -147,15 +149,12 @@ def _explosion(refine):
 
 
 def _first_events(ds):
-    layer = ds.layer.values
-    n = len(layer)
+    """(t, node, spall, cavitation) of the run's events: masks of the openings at spall
+    and cavitation nodes (:func:`emuscl.analysis.event_node_kinds`)."""
     t, node, kind = ds.event_t.values, ds.event_node.values, ds.event_kind.values
-    inner = (node > 0) & (node < n)
-    left = np.where(inner, layer[np.clip(node - 1, 0, n - 1)], -1)
-    right = np.where(inner, layer[np.clip(node, 0, n - 1)], -1)
-    spall = inner & (kind == 1) & (left == 1) & (right == 1)
-    cavitation = inner & (kind == 1) & (left == 2) & (right == 2)
-    return t, node, spall, cavitation
+    kinds = event_node_kinds(ds)
+    opened = kind == EVENT_OPEN
+    return t, node, opened & (kinds == SPALL), opened & (kinds == CAVITATION)
 
 
 @pytest.fixture(scope="module")

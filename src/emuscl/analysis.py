@@ -5,7 +5,7 @@ Used by the plots, the sweeps, the verification and the tests. The functions rea
 run file of :mod:`emuscl.output` (an :class:`xarray.Dataset`, or a mapping of arrays with
 the same variables). Node and cell conventions: node ``i`` sits between cells ``i - 1``
 and ``i``; an open vacuum at node ``i`` spans ``[x_minus[i], x_plus[i]]``; an event of
-kind :data:`OPENING` opens the vacuum at its node, any other kind closes it.
+kind ``EVENT_OPEN`` (:mod:`emuscl.scheme.grid`) opens the vacuum at its node, any other kind closes it.
 """
 
 from __future__ import annotations
@@ -18,18 +18,16 @@ import numpy as np
 
 from .deck.messages import suggest
 from .errors import InputError
+from .scheme.grid import EVENT_OPEN
 from .scheme.nodekinds import BOUNDARY, CAVITATION, INTERFACE, OTHER, SPALL, classify_nodes
 
 __all__ = [
-    "BOUNDARY", "SPALL", "CAVITATION", "INTERFACE", "OTHER", "OPENING", "METRICS",
+    "BOUNDARY", "SPALL", "CAVITATION", "INTERFACE", "OTHER", "METRICS",
     "PULLBACK_TOLERANCE", "variable", "has_variable", "frame_times", "frame_values",
     "events", "last_time", "interface_nodes", "probe_names", "node_kinds", "event_node_kinds",
     "vacuum_intervals", "first_opening", "first_openings", "velocity_pullback",
     "probe_solid", "riemann_states", "compute_metrics",
 ]
-
-#: ``event_kind`` of a vacuum opening (the events of :mod:`emuscl.scheme.fracture`).
-OPENING = 1
 
 #: Fraction of the peak velocity a history must fall (rise) by for a maximum (minimum)
 #: to count in :func:`velocity_pullback`; smaller wiggles are numerical noise.
@@ -160,7 +158,7 @@ def vacuum_intervals(ds) -> list[tuple[int, float, float, bool]]:
     out: list[tuple[int, float, float, bool]] = []
     for ti, ni, ki in zip(t, node, kind):
         ni = int(ni)
-        if ki == OPENING:
+        if ki == EVENT_OPEN:
             opened.setdefault(ni, float(ti))
         elif ni in opened:
             out.append((ni, opened.pop(ni), float(ti), False))
@@ -187,7 +185,7 @@ def _opening_kinds(ds):
     if t.size == 0:
         return t, node, node
     n_nodes = np.asarray(variable(ds, "layer")).size + 1
-    opening = (kind == OPENING) & (node >= 0) & (node < n_nodes)
+    opening = (kind == EVENT_OPEN) & (node >= 0) & (node < n_nodes)
     return t[opening], node[opening], event_node_kinds(ds)[opening]
 
 

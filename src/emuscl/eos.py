@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from .materials import (
@@ -43,7 +44,7 @@ from .materials import (
     WATER,
     YIELD_Y,
 )
-from .jit import JIT
+from .jit import JIT, JIT_ALLOCATING
 
 @njit(**JIT)
 def phase_of(params, row):
@@ -157,6 +158,16 @@ def curve_delta(a_s, beta, G, d1, d2, dp):
 def curve_lagrangian_c2(a_s, beta, G, d1, d2, v_s, delta):
     """C^2 = -dP/dV on the curve at delta (C = rho c, the Lagrangian sound speed)."""
     return curve_dp_ddelta(a_s, beta, G, d1, d2, delta) * math.exp(delta) / v_s
+
+
+@njit(**JIT_ALLOCATING)
+def curve_lagrangian_c2_elastic(a_s, beta, G, v_s, delta):
+    """:func:`curve_lagrangian_c2` on the elastic branch (no yield point) at every entry of
+    the array ``delta``."""
+    out = np.empty(delta.size)
+    for i in range(delta.size):
+        out[i] = curve_lagrangian_c2(a_s, beta, G, -1.0, 1.0, v_s, delta[i])
+    return out
 
 
 @njit(**JIT)

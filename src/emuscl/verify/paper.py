@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import materials as mats
-from ..analysis import CAVITATION, OPENING, SPALL, event_node_kinds
+from ..analysis import CAVITATION, SPALL, event_node_kinds
+from ..scheme.grid import EVENT_OPEN
 from ..riemann.solution import solve
 from ..riemann.wavecurves import S_P2, side_state
 from ..simulation import Simulation
@@ -93,7 +94,7 @@ def _openings(ds):
     nodes (water on both sides), classified by :func:`emuscl.analysis.event_node_kinds`."""
     t, node, kind = ds.event_t.values, ds.event_node.values, ds.event_kind.values
     kinds = event_node_kinds(ds)
-    opened = kind == OPENING
+    opened = kind == EVENT_OPEN
     return t, node, opened & (kinds == SPALL), opened & (kinds == CAVITATION)
 
 

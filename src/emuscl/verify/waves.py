@@ -6,8 +6,6 @@ elastic branch of a solid below yield. ``V`` is constant along the characteristi
 ``mu = mu_0 + C(V_0(mu_0)) t`` and ``u = J - Phi(V)`` with ``Phi' = C``; before the wave
 breaks the solution is smooth and known exactly. Cell averages come from 6-point
 Gauss-Legendre quadrature.
-
-This module defines a Numba kernel, so it imports only numpy, numba and the physics layer.
 """
 
 from __future__ import annotations
@@ -15,11 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .. import materials as mats
-from ..eos import curve_lagrangian_c2, tangent_modulus, water_volume
-from ..jit import JIT_ALLOCATING
+from ..eos import curve_lagrangian_c2_elastic, tangent_modulus, water_volume
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(6)
 
@@ -46,7 +42,7 @@ class SimpleWave:
         m, beta = _curve_mb(self.params, self.row)
         shear = self.params[self.row, mats.SHEAR_G] if phase == mats.SOLID else 0.0
         delta = np.ascontiguousarray(np.ravel(np.log(self.V_ref / V)), dtype=np.float64)
-        c2 = _curve_c2_many(a_s, beta, shear, self.V_ref, delta).reshape(np.shape(V))
+        c2 = curve_lagrangian_c2_elastic(a_s, beta, shear, self.V_ref, delta).reshape(np.shape(V))
         return np.sqrt(c2)
 
     def pressure(self, V):
@@ -107,15 +103,6 @@ class SimpleWave:
             out["E"] = avg(P * V / (gamma - 1.0) + 0.5 * u * u)
         out["P"] = avg(self.pressure(V))
         return out
-
-
-@njit(**JIT_ALLOCATING)
-def _curve_c2_many(a_s, beta, shear, v_ref, delta):
-    """:func:`emuscl.eos.curve_lagrangian_c2` on the elastic branch at every delta."""
-    out = np.empty(delta.size)
-    for i in range(delta.size):
-        out[i] = curve_lagrangian_c2(a_s, beta, shear, -1.0, 1.0, v_ref, delta[i])
-    return out
 
 
 def _curve_mb(params, row):
