@@ -219,9 +219,9 @@ def test_narrow_open_vacuum_does_not_stall_the_step():
     (:func:`emuscl.scheme.step.solve_interior_nodes`): with the GRP accelerations (4.6)
     they would close it within the CFL step, and (5.12) would cut every step to ~1e-17 s.
     """
-    from emuscl.verify import _with_frames
+    from emuscl.verify import with_frames
 
-    problem = _with_frames(example("explosion_steel_water_gas"), 80)
+    problem = with_frames(example("explosion_steel_water_gas"), 80)
     sim = Simulation(problem)
     ds = sim.run(None, progress=False, max_steps=40_000)
     assert float(ds.time[-1]) == pytest.approx(problem.t_end, rel=1e-12)

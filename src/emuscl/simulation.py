@@ -26,7 +26,7 @@ import numpy as np
 from . import materials as mats
 from . import profiles
 from .deck import load_deck
-from .errors import InputError, NumericalFailure
+from .errors import InputError, NumericalFailure, package_version
 from .problem import CJTaylorWave, Coordinate, ProbeSide, Problem, TableProfile
 from .scheme.diagnostics import cell_output
 from .scheme.grid import (
@@ -46,15 +46,6 @@ STATUS_TEXT = {
     STEP_DT_COLLAPSED: "the time step collapsed (zones would tangle)",
     STEP_TANGLED: "zones tangled (x_minus > x_plus or a slab of non-positive width)",
 }
-
-
-def _version() -> str:
-    try:
-        from importlib.metadata import version
-
-        return version("emuscl")
-    except Exception:  # pragma: no cover
-        return "0+unknown"
 
 
 class Setup:
@@ -294,7 +285,7 @@ class Simulation:
             cell_static=dict(r=setup.r, dr=g.cell_f[C_DM] / problem.ref_density,
                              layer=setup.layer_of_cell.astype(np.int32),
                              phase=g.params[g.cell_i[CI_ROW], mats.PHASE].astype(np.int8)),
-            attrs=dict(title=problem.title, deck=problem.deck_text, emuscl_version=_version(),
+            attrs=dict(title=problem.title, deck=problem.deck_text, emuscl_version=package_version(),
                        order=problem.order, cfl=problem.cfl, t_end=problem.t_end,
                        ref_density=problem.ref_density, materials=_material_table(problem)),
             probe_names=[p.name for p in problem.probes],

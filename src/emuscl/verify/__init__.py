@@ -22,7 +22,7 @@ Modules: :mod:`.waves` (simple waves), :mod:`.norms` (error norms, observed orde
 (the suite and the Markdown report).
 """
 
-from .cases import RIEMANN_CASES, RiemannCase, _with_frames, examples_dir
+from .cases import RIEMANN_CASES, RiemannCase, examples_dir, with_frames
 from .checks import Check, Figure, Section, check, exit_code
 from .conservation import conservation_audits
 from .convergence import riemann_study, smooth_study
@@ -39,5 +39,5 @@ __all__ = [
     "SimpleWave", "SuiteResult", "check", "conservation_audits", "examples_dir", "exit_code",
     "headline_table", "observed_orders", "prepare_directory", "riemann_errors",
     "riemann_study", "run_suite", "section_62", "section_63", "smooth_errors", "smooth_study",
-    "smooth_wave", "write_report",
+    "smooth_wave", "with_frames", "write_report",
 ]

@@ -149,7 +149,7 @@ def sod_problem(left: str, right: str):
     return parse_deck(_SOD_DECK.format(left=left, right=right), "sod (emuscl.verify)", Path.cwd())
 
 
-def _with_frames(problem, n: int):
+def with_frames(problem, n: int):
     """The problem with n evenly spaced extra frames (for x-t diagrams)."""
     extra = np.linspace(0.0, problem.t_end, n + 2)[1:-1]
     frames = set(problem.frames) | {float(t) for t in extra}

@@ -13,7 +13,7 @@ from ..scheme.grid import EVENT_OPEN
 from ..riemann.solution import solve
 from ..riemann.wavecurves import S_P2, side_state
 from ..simulation import Simulation
-from .cases import _with_frames, load_quietly
+from .cases import with_frames, load_quietly
 from .checks import Figure, Section, check
 
 #: Layers of ``examples/explosion_steel_water_gas.toml``: the steel plate and the water.
@@ -73,7 +73,7 @@ def section_62(examples: Path, directory: Path | None, figures: bool = True,
     if figures and directory is not None:
         from ..plot.verification import profiles_figure, xt_figure
 
-        coarse = _with_frames(problem, 60) if xt else problem
+        coarse = with_frames(problem, 60) if xt else problem
         ds1 = Simulation(coarse).run(None, progress=False)
         letters = ("a, b", "c, d", "e, f")
         for k, t in enumerate(paper_frames):
@@ -105,7 +105,7 @@ def section_63(examples: Path, directory: Path | None, figures: bool = True,
     name = "Section 6.3"
     problem, _ = load_quietly(examples / "explosion_steel_water_gas.toml")
     paper_frames = sorted(problem.frames) + [problem.t_end]
-    run = _with_frames(problem, 80) if figures and xt else problem
+    run = with_frames(problem, 80) if figures and xt else problem
     sim = Simulation(run)
     ds = sim.run(None, progress=False)
     t, node, spall, cav = _openings(ds)
