@@ -31,8 +31,7 @@ from numba import njit
 from emuscl.eos import murnaghan_w, water_volume
 from emuscl.jit import JIT, JIT_ALLOCATING
 from emuscl.materials import LIBRARY, pack
-from emuscl.riemann.exact import R_ITERATIONS, R_KIND_LEFT, R_KIND_RIGHT, R_P, R_STATUS, \
-    R_VACUUM, solve_node
+from emuscl.riemann.exact import solve_node
 
 STEEL, WATER, AIR = LIBRARY["steel"], LIBRARY["water"], LIBRARY["air"]
 
@@ -50,14 +49,14 @@ def _solve_all(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v):
     for i in range(n):
         r = solve_node(params, row_l, V_l[i], u_l[i], P_l[i], row_r, V_r[i], u_r[i], P_r[i],
                        p_v, math.nan)
-        if r[R_STATUS] != 0:
+        if r.status != 0:
             failures += 1
             continue
-        checksum += r[R_P]
-        iterations += r[R_ITERATIONS]
-        vacuums += r[R_VACUUM]
+        checksum += r.p_star
+        iterations += r.iterations
+        vacuums += r.vacuum
         if i == 0:
-            pattern = 10 * r[R_KIND_LEFT] + r[R_KIND_RIGHT]
+            pattern = 10 * r.kind_left + r.kind_right
     return checksum, iterations, vacuums, failures, pattern
 
 

@@ -21,7 +21,7 @@ from emuscl import materials as mats
 from emuscl.deck import load_deck, parse_deck
 from emuscl.errors import InputError, NumericalFailure
 from emuscl.output import open_run
-from emuscl.riemann.exact import OK, R_P, R_STATUS, R_U_LEFT, R_U_RIGHT, R_VACUUM, solve_node
+from emuscl.riemann.exact import OK, solve_node
 from emuscl.riemann.wavecurves import side_state, wave_curve
 from emuscl.simulation import CheckpointSchedule, Simulation
 
@@ -326,20 +326,20 @@ def test_riemann_extremes_every_phase_pair(data):
 
     assume(P_l > p_v and P_r > p_v)  # states beyond the threshold are refused as input
     res = solve_node(params, 0, V_l, u_l, P_l, 1, V_r, u_r, P_r, p_v, math.nan)
-    if res[R_STATUS] != OK:
+    if res.status != OK:
         return  # a clear failure status, reported by the scheme as a numerical failure
-    assert math.isfinite(res[R_P]) and math.isfinite(res[R_U_LEFT]) and math.isfinite(res[R_U_RIGHT])
-    if res[R_VACUUM]:
-        assert res[R_P] == 0.0 and res[R_U_RIGHT] >= res[R_U_LEFT]
+    assert math.isfinite(res.p_star) and math.isfinite(res.u_star_left) and math.isfinite(res.u_star_right)
+    if res.vacuum:
+        assert res.p_star == 0.0 and res.u_star_right >= res.u_star_left
         return
     side_l = side_state(params, 0, V_l, P_l)
     side_r = side_state(params, 1, V_r, P_r)
-    fl, _ = wave_curve(side_l, res[R_P])
-    fr, _ = wave_curve(side_r, res[R_P])
+    fl, _ = wave_curve(side_l, res.p_star)
+    fr, _ = wave_curve(side_r, res.p_star)
     # velocity scale: the jumps, the wave curves and the Eulerian sound speeds C V
     scale = abs(u_l) + abs(u_r) + abs(fl) + abs(fr) + side_l[3] * V_l + side_r[3] * V_r
     assert abs(fl + fr + u_r - u_l) <= 1e-10 * scale
-    assert res[R_P] > p_v
+    assert res.p_star > p_v
 
 
 # ---------------------------------------------------------------- the flagship, five times longer

@@ -313,8 +313,8 @@ def _kernel_result(sol):
 def test_problem_I_structure():
     sol = _solve_quiet(PROBLEM_I)
     r = _kernel_result(sol)
-    assert r[exact.R_KIND_LEFT] == wc.ELASTIC_PLASTIC_RAREFACTION
-    assert r[exact.R_KIND_RIGHT] == wc.ELASTIC_SHOCK
+    assert r.kind_left == wc.ELASTIC_PLASTIC_RAREFACTION
+    assert r.kind_right == wc.ELASTIC_SHOCK
     assert sol.vacuum and sol.p_star == 0.0 and sol.u_star is None
     assert sol.u_star_left < sol.u_star_right  # the gap opens
     assert [(w["side"], w["kind"]) for w in sol.waves] == [
@@ -341,8 +341,8 @@ def test_problem_I_left_state_put_on_yield_line():
 def test_problem_II_structure():
     sol = solve(*PROBLEM_II)
     r = _kernel_result(sol)
-    assert r[exact.R_KIND_LEFT] == wc.ELASTIC_PLASTIC_SHOCKS
-    assert r[exact.R_KIND_RIGHT] == wc.SHOCK
+    assert r.kind_left == wc.ELASTIC_PLASTIC_SHOCKS
+    assert r.kind_right == wc.SHOCK
     assert not sol.vacuum
     assert [(w["side"], w["kind"]) for w in sol.waves] == [
         ("left", "elastic_shock"), ("left", "plastic_shock"), ("right", "shock")]
@@ -354,8 +354,8 @@ def test_problem_II_structure():
 def test_problem_III_structure():
     sol = solve(*PROBLEM_III)
     r = _kernel_result(sol)
-    assert r[exact.R_KIND_LEFT] == wc.ELASTIC_SHOCK
-    assert r[exact.R_KIND_RIGHT] == wc.SHOCK
+    assert r.kind_left == wc.ELASTIC_SHOCK
+    assert r.kind_right == wc.SHOCK
     assert not sol.vacuum
     assert [(w["side"], w["kind"]) for w in sol.waves] == [
         ("left", "elastic_shock"), ("right", "shock")]
@@ -725,12 +725,12 @@ def test_near_identical_gas_states_converge_without_bisecting():
     right = (0.9999999999999969, 4.768122964404802e-15, 1.0000000000000049)
     for guess in (1.0000000000000038, 0.9999999999999999, 1.0 + 1e-9, 1.0 - 1e-9, math.nan):
         res = exact.solve_node(params, 0, *left, 0, *right, 0.0, guess)
-        assert res[exact.R_STATUS] == exact.OK and res[exact.R_VACUUM] == 0
-        assert res[exact.R_ITERATIONS] <= 4
+        assert res.status == exact.OK and res.vacuum == 0
+        assert res.iterations <= 4
         # acoustic: P* = mean pressure - rho c du / 2, exact to rounding for such jumps
         c = math.sqrt(1.4 * 1.0 / 1.0)
         acoustic = 0.5 * (left[2] + right[2]) - 0.5 * c * (right[1] - left[1])
-        assert abs(res[exact.R_P] - acoustic) <= 2e-14
+        assert abs(res.p_star - acoustic) <= 2e-14
 
 
 @pytest.mark.parametrize("guess", [math.nan, -2.1383561294292122e7, 1e9, -1e9])
@@ -745,14 +745,14 @@ def test_both_sides_in_tension_below_the_threshold_open_a_vacuum(guess):
     left = (0.00012790925428257104, 731.7965212832187, -19064781.914187424)
     right = (0.00012795827775300867, 731.1312697919858, -32565298.297031045)
     res = exact.solve_node(params, 0, *left, 0, *right, 0.0, guess)
-    assert res[exact.R_STATUS] == exact.OK
-    assert res[exact.R_VACUUM] == 1 and res[exact.R_P] == 0.0
+    assert res.status == exact.OK
+    assert res.vacuum == 1 and res.p_star == 0.0
     # both free surfaces move left of the node's left one: the gap opens
-    assert res[exact.R_U_RIGHT] > res[exact.R_U_LEFT]
+    assert res.u_star_right > res.u_star_left
     # with a threshold far below, the node holds; the sides approach each other at
     # 0.67 m/s, weak elastic waves: P* is the acoustic value with the elastic impedance
     held = exact.solve_node(params, 0, *left, 0, *right, -1e9, guess)
-    assert held[exact.R_VACUUM] == 0
-    impedance = 0.5 * (held[exact.R_C_LEFT] + held[exact.R_C_RIGHT])
+    assert held.vacuum == 0
+    impedance = 0.5 * (held.c_star_left + held.c_star_right)
     acoustic = 0.5 * (left[2] + right[2]) - 0.5 * impedance * (right[1] - left[1])
-    assert held[exact.R_P] == pytest.approx(acoustic, rel=1e-3)
+    assert held.p_star == pytest.approx(acoustic, rel=1e-3)

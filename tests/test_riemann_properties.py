@@ -107,22 +107,21 @@ def test_solution_finite_and_residual_small(states):
     left, right = states
     params, args = kernel_inputs(left, right)
     r = exact.solve_node(*args, math.nan)
-    assert r[exact.R_STATUS] == exact.OK
-    P = r[exact.R_P]
-    assert math.isfinite(P) and math.isfinite(r[exact.R_U_LEFT]) and math.isfinite(r[exact.R_U_RIGHT])
-    for key in (exact.R_V_LEFT, exact.R_V_RIGHT):
-        V = r[key]
+    assert r.status == exact.OK
+    P = r.p_star
+    assert math.isfinite(P) and math.isfinite(r.u_star_left) and math.isfinite(r.u_star_right)
+    for V in (r.v_star_left, r.v_star_right):
         assert V > 0.0  # inf for a gas expanding into a vacuum
     sl, sr = sides_at(params, left, right, P)
     fl, dfl = wc.wave_curve(sl, P)
     fr, dfr = wc.wave_curve(sr, P)
     ul, ur = left[2], right[2]
-    if r[exact.R_VACUUM]:
+    if r.vacuum:
         assert P == 0.0
         F_pv = wc.wave_curve(sl, args[-1])[0] + wc.wave_curve(sr, args[-1])[0] + ur - ul
         assert F_pv >= 0.0
-        assert r[exact.R_U_LEFT] == ul - fl and r[exact.R_U_RIGHT] == ur + fr
-        assert r[exact.R_U_LEFT] <= r[exact.R_U_RIGHT]
+        assert r.u_star_left == ul - fl and r.u_star_right == ur + fr
+        assert r.u_star_left <= r.u_star_right
     else:
         assert P > args[-1]
         F = fl + fr + ur - ul
@@ -130,9 +129,9 @@ def test_solution_finite_and_residual_small(states):
         # the velocities themselves vanish (equal states)
         rounding = 1e-13 * abs(P) * (dfl + dfr)
         assert abs(F) <= 1e-10 * (abs(ul) + abs(ur) + abs(fl) + abs(fr) + 1e-300) + rounding
-        assert r[exact.R_U_LEFT] == r[exact.R_U_RIGHT]
+        assert r.u_star_left == r.u_star_right
         u_tol = 1e-9 * (abs(ul) + abs(ur) + abs(fl) + abs(fr)) + rounding
-        assert abs(r[exact.R_U_LEFT] - (ul - fl)) <= u_tol
+        assert abs(r.u_star_left - (ul - fl)) <= u_tol
 
 
 @settings(max_examples=150, **SETTINGS)
@@ -144,13 +143,13 @@ def test_mirror_symmetry_random(states):
     (ml, Vl, ul, Pl), (mr, Vr, ur, Pr) = left, right
     pm = pack([mr, ml])
     m = exact.solve_node(pm, 0, Vr, -ur, Pr, 1, Vl, -ul, Pl, args[-1], math.nan)
-    assert m[exact.R_VACUUM] == r[exact.R_VACUUM]
-    assert m[exact.R_P] == pytest.approx(r[exact.R_P], rel=1e-12, abs=1e-300)
-    scale = 1e-11 * (abs(ul) + abs(ur) + abs(r[exact.R_U_LEFT]) + abs(r[exact.R_U_RIGHT]) + 1e-3)
-    assert abs(m[exact.R_U_LEFT] + r[exact.R_U_RIGHT]) <= scale
-    assert abs(m[exact.R_U_RIGHT] + r[exact.R_U_LEFT]) <= scale
-    assert m[exact.R_KIND_LEFT] == r[exact.R_KIND_RIGHT]
-    assert m[exact.R_KIND_RIGHT] == r[exact.R_KIND_LEFT]
+    assert m.vacuum == r.vacuum
+    assert m.p_star == pytest.approx(r.p_star, rel=1e-12, abs=1e-300)
+    scale = 1e-11 * (abs(ul) + abs(ur) + abs(r.u_star_left) + abs(r.u_star_right) + 1e-3)
+    assert abs(m.u_star_left + r.u_star_right) <= scale
+    assert abs(m.u_star_right + r.u_star_left) <= scale
+    assert m.kind_left == r.kind_right
+    assert m.kind_right == r.kind_left
 
 
 # --------------------------------------------------------------------------------------
@@ -282,19 +281,19 @@ def test_continuous_across_vacuum_threshold_when_pv_zero(states):
     previous = math.inf
     for eps in (1e-2, 1e-4, 1e-6, 1e-8):
         r = _solve_du(params, left, right, du_c * (1.0 - eps), 0.0)
-        assert r[exact.R_STATUS] == exact.OK and not r[exact.R_VACUUM]
-        P = r[exact.R_P]
+        assert r.status == exact.OK and not r.vacuum
+        P = r.p_star
         assert 0.0 < P <= previous
         previous = P
         # f_l(P*) - f_l(0) <= F(P*) - F(0) = eps du_c: u* is that close to the border values
         tol = eps * du_c * (1 + 1e-6) + 1e-12 * (abs(ul) + du_c)
-        assert abs(r[exact.R_U_LEFT] - u_vac_l) <= tol
-        assert abs(r[exact.R_U_RIGHT] - (u_vac_r - du_c * eps)) <= tol
+        assert abs(r.u_star_left - u_vac_l) <= tol
+        assert abs(r.u_star_right - (u_vac_r - du_c * eps)) <= tol
     assert previous <= 1e-6 * max(left[3], right[3])
     r = _solve_du(params, left, right, du_c * (1.0 + 1e-8), 0.0)
-    assert r[exact.R_VACUUM] and r[exact.R_P] == 0.0
-    assert abs(r[exact.R_U_LEFT] - u_vac_l) <= 1e-12 * (abs(ul) + du_c)
-    assert abs(r[exact.R_U_RIGHT] - (ul + du_c * (1.0 + 1e-8) + wc.wave_curve(sr, 0.0)[0])) <= \
+    assert r.vacuum and r.p_star == 0.0
+    assert abs(r.u_star_left - u_vac_l) <= 1e-12 * (abs(ul) + du_c)
+    assert abs(r.u_star_right - (ul + du_c * (1.0 + 1e-8) + wc.wave_curve(sr, 0.0)[0])) <= \
         1e-12 * (abs(ul) + du_c)
 
 
@@ -308,14 +307,14 @@ def test_steel_threshold_jumps_from_pv_to_zero(states):
     ul = left[2]
     for eps in (1e-4, 1e-7, 1e-10):
         r = _solve_du(params, left, right, du_c * (1.0 - eps), p_v)
-        assert r[exact.R_STATUS] == exact.OK and not r[exact.R_VACUUM]
-        assert p_v < r[exact.R_P] <= p_v + 10.0 * eps * du_c * (sl[wc.S_C] + sr[wc.S_C])
+        assert r.status == exact.OK and not r.vacuum
+        assert p_v < r.p_star <= p_v + 10.0 * eps * du_c * (sl[wc.S_C] + sr[wc.S_C])
     r = _solve_du(params, left, right, du_c * (1.0 + 1e-10), p_v)
-    assert r[exact.R_VACUUM] and r[exact.R_P] == 0.0
+    assert r.vacuum and r.p_star == 0.0
     sl3 = wc.with_point3(sl) if wc.needs_point3(sl, 0.0) else sl
     sr3 = wc.with_point3(sr) if wc.needs_point3(sr, 0.0) else sr
-    assert r[exact.R_U_LEFT] == ul - wc.wave_curve(sl3, 0.0)[0]
-    assert r[exact.R_U_RIGHT] == ul + du_c * (1.0 + 1e-10) + wc.wave_curve(sr3, 0.0)[0]
+    assert r.u_star_left == ul - wc.wave_curve(sl3, 0.0)[0]
+    assert r.u_star_right == ul + du_c * (1.0 + 1e-10) + wc.wave_curve(sr3, 0.0)[0]
 
 
 # --------------------------------------------------------------------------------------

@@ -67,9 +67,6 @@ NodeSolution = namedtuple("NodeSolution", (
     "status", "vacuum", "p_star", "u_star_left", "u_star_right", "v_star_left",
     "v_star_right", "c_star_left", "c_star_right", "w_left", "w_right", "kind_left",
     "kind_right", "iterations"))
-# Field positions of NodeSolution, for code that indexes it (riemann/solution.py).
-(R_STATUS, R_VACUUM, R_P, R_U_LEFT, R_U_RIGHT, R_V_LEFT, R_V_RIGHT, R_C_LEFT, R_C_RIGHT,
- R_W_LEFT, R_W_RIGHT, R_KIND_LEFT, R_KIND_RIGHT, R_ITERATIONS) = range(len(NodeSolution._fields))
 
 MAX_ITERATIONS = 100
 # Relative jump between the two states below which Newton starts from the acoustic

@@ -393,7 +393,7 @@ def solve(left, right, p_v: float | None = None) -> RiemannSolution:
     args = (params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v)
     exact, sample, wavecurves = _kernels()
     result, side_l, side_r, waves_l, waves_r = sample.solve_structure(*args)
-    status = int(result[exact.R_STATUS])
+    status = int(result.status)
     if status == exact.INVALID_STATE:
         raise ValueError("a state lies outside its equation of state (V > 0 and p above the "
                          "EOS floor required)")
@@ -401,13 +401,13 @@ def solve(left, right, p_v: float | None = None) -> RiemannSolution:
         raise NumericalFailure(
             "the exact Riemann solver did not converge",
             {"left": (mat_l, state_l), "right": (mat_r, state_r), "p_v": p_v,
-             "iterations": int(result[exact.R_ITERATIONS])})
-    vacuum = bool(result[exact.R_VACUUM])
-    p_star = float(result[exact.R_P])
-    u_left = float(result[exact.R_U_LEFT])
-    u_right = float(result[exact.R_U_RIGHT])
-    rho_left = 0.0 if row_l < 0 else float(1.0 / result[exact.R_V_LEFT])
-    rho_right = 0.0 if row_r < 0 else float(1.0 / result[exact.R_V_RIGHT])
+             "iterations": int(result.iterations)})
+    vacuum = bool(result.vacuum)
+    p_star = float(result.p_star)
+    u_left = float(result.u_star_left)
+    u_right = float(result.u_star_right)
+    rho_left = 0.0 if row_l < 0 else float(1.0 / result.v_star_left)
+    rho_right = 0.0 if row_r < 0 else float(1.0 / result.v_star_right)
     waves = []
     if row_l >= 0:
         waves.extend(_wave_entries("left", waves_l, side_l[wavecurves.S_D2], wavecurves))
@@ -422,7 +422,7 @@ def solve(left, right, p_v: float | None = None) -> RiemannSolution:
         rho_star_right=rho_right,
         vacuum=vacuum,
         waves=waves,
-        iterations=int(result[exact.R_ITERATIONS]),
+        iterations=int(result.iterations),
         p_v=float(p_v),
         _kernel_args=args,
     )

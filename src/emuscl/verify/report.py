@@ -184,7 +184,7 @@ def write_report(result: SuiteResult) -> Path:
         out.append(f"**Result: {len(failed)} of {len(checks)} checks FAILED.**")
     else:
         out.append(f"**Result: all {len(checks)} checks passed.**")
-    out += ["", f"Mode: {mode}. emuscl {package_version()}, Python {platform.pythonpackage_version()}, "
+    out += ["", f"Mode: {mode}. emuscl {package_version()}, Python {platform.python_version()}, "
                 f"NumPy {np.__version__}, Numba {numba.__version__}; {now}; wall time "
                 f"{result.seconds:.0f} s ({os.cpu_count()} CPUs; the time includes Numba "
                 "compilation when its caches are cold).", ""]
