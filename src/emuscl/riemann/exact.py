@@ -21,6 +21,9 @@ w_right         W, right
 kind_left       wave pattern code of the left side (:mod:`emuscl.riemann.wavecurves`)
 kind_right      wave pattern code of the right side
 iterations      root-finding iterations taken
+row_left        (a_1, a_2, b_1, b_2): the left side's row of the GRP (4.4a)
+                (:func:`emuscl.riemann.grp.side_row`)
+row_right       the right side's row
 ==============  ==============================================================
 
 Root finding (3.18): F(P) = f_l(P) + f_r(P) + u_r - u_l is increasing on (P_v, inf)
@@ -41,6 +44,7 @@ from numba import njit
 from ..eos import minimum_pressure
 from ..jit import INLINE, JIT
 from ..materials import GAS, PHASE
+from .grp import acoustic_row, side_row
 from .wavecurves import (
     NO_WAVE,
     S_C,
@@ -66,7 +70,7 @@ MATERIAL_LEFT = -1.0
 NodeSolution = namedtuple("NodeSolution", (
     "status", "vacuum", "p_star", "u_star_left", "u_star_right", "v_star_left",
     "v_star_right", "c_star_left", "c_star_right", "w_left", "w_right", "kind_left",
-    "kind_right", "iterations"))
+    "kind_right", "iterations", "row_left", "row_right"))
 
 MAX_ITERATIONS = 100
 # Relative jump between the two states below which Newton starts from the acoustic
@@ -86,14 +90,15 @@ def state_is_valid(params, row, V, u, P):
 
 @njit(**JIT)
 def free_border(side, u, sign):
-    """The border of a material next to a vacuum (3.15), P* = 0: (u*, V*, C*, W, kind).
+    """The border of a material next to a vacuum (3.15), P* = 0: (u*, V*, C*, W, kind,
+    GRP row).
 
     ``sign`` is MATERIAL_RIGHT when the material lies right of the node
     (u* = u + f(0)), MATERIAL_LEFT when it lies left (u* = u - f(0)); a float, so that
     Numba compiles this once."""
     f, df = wave_curve(side, 0.0)
     v_star, c_star, kind, w, b, c, d = side_waves(side, 0.0)
-    return u + sign * f, v_star, c_star, w, kind
+    return u + sign * f, v_star, c_star, w, kind, side_row(side, kind, 0.0, v_star, c_star, w, b, f)
 
 
 @njit(**JIT)
@@ -109,23 +114,28 @@ def _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations):
     w_right = 0.0
     kind_left = NO_WAVE
     kind_right = NO_WAVE
+    row_left = acoustic_row(side_l[S_C])
+    row_right = acoustic_row(side_r[S_C])
     if has_left:
-        u_left, v_left, c_left, w_left, kind_left = free_border(side_l, u_l, MATERIAL_LEFT)
+        u_left, v_left, c_left, w_left, kind_left, row_left = free_border(side_l, u_l,
+                                                                          MATERIAL_LEFT)
     if has_right:
-        u_right, v_right, c_right, w_right, kind_right = free_border(side_r, u_r, MATERIAL_RIGHT)
+        u_right, v_right, c_right, w_right, kind_right, row_right = free_border(
+            side_r, u_r, MATERIAL_RIGHT)
     if not has_left:
         u_left = u_right
     if not has_right:
         u_right = u_left
     return NodeSolution(OK, 1, 0.0, u_left, u_right, v_left, v_right, c_left, c_right,
-                        w_left, w_right, kind_left, kind_right, iterations)
+                        w_left, w_right, kind_left, kind_right, iterations, row_left, row_right)
 
 
 @njit(**JIT)
 def _failure(status, iterations):
     nan = math.nan
+    row = (nan, nan, nan, nan)
     return NodeSolution(status, 0, nan, nan, nan, nan, nan, nan, nan, nan, nan, NO_WAVE, NO_WAVE,
-                        iterations)
+                        iterations, row, row)
 
 
 @njit(**INLINE)
@@ -168,8 +178,9 @@ def solve_node(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
             and P_l > p_v and state_is_valid(params, row_l, V_l, u_l, P_l)):
         side = side_state(params, row_l, V_l, P_l)
         v_star, c_star, kind, w, b, c, d = side_waves(side, P_l)
+        row = acoustic_row(side[S_C])
         return NodeSolution(OK, 0, P_l, u_l, u_l, v_star, v_star, c_star, c_star, side[S_C],
-                            side[S_C], kind, kind, 0)
+                            side[S_C], kind, kind, 0, row, row)
     return _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess)
 
 
@@ -187,8 +198,9 @@ def _solve_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess
     if has_right and not same and not state_is_valid(params, row_r, V_r, u_r, P_r):
         return _failure(INVALID_STATE, iterations)
     if not has_left and not has_right:
+        row = (1.0, 1.0, 0.0, 0.0)  # no material: never used
         return NodeSolution(OK, 1, 0.0, 0.0, 0.0, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0,
-                            NO_WAVE, NO_WAVE, 0)
+                            NO_WAVE, NO_WAVE, 0, row, row)
     # a vacuum side takes the other side's summary (unused but well-formed); one call
     # site each, as side_state is inlined
     row_a, V_a, P_a = (row_l, V_l, P_l) if has_left else (row_r, V_r, P_r)
@@ -394,14 +406,16 @@ def _star_solution(side_l, side_r, u_l, u_r, P, fl, fr, iterations):
     (3.19), the star states and the waves; a side without a wave reports its sound
     speed as its leading speed."""
     u_star = 0.5 * ((u_l - fl) + (u_r + fr))
-    v_left, c_left, kind_left, w_left, b, c, d = side_waves(side_l, P)
-    v_right, c_right, kind_right, w_right, b, c, d = side_waves(side_r, P)
+    v_left, c_left, kind_left, w_left, b_left, c, d = side_waves(side_l, P)
+    v_right, c_right, kind_right, w_right, b_right, c, d = side_waves(side_r, P)
     if kind_left == NO_WAVE:
         w_left = side_l[S_C]
     if kind_right == NO_WAVE:
         w_right = side_r[S_C]
+    row_left = side_row(side_l, kind_left, P, v_left, c_left, w_left, b_left, fl)
+    row_right = side_row(side_r, kind_right, P, v_right, c_right, w_right, b_right, fr)
     return NodeSolution(OK, 0, P, u_star, u_star, v_left, v_right, c_left, c_right, w_left,
-                        w_right, kind_left, kind_right, iterations)
+                        w_right, kind_left, kind_right, iterations, row_left, row_right)
 
 
 @njit(**JIT)
@@ -409,16 +423,19 @@ def solve_side_given_pressure(params, row, V, u, P, P_star, sign):
     """One-sided problem with the star pressure prescribed (pressure boundary).
 
     The material lies on side ``sign`` of the node: MATERIAL_RIGHT (+1.0, u* = u + f) or
-    MATERIAL_LEFT (-1.0, u* = u - f). Returns (status, u_star, V_star, C_star, W_lead).
+    MATERIAL_LEFT (-1.0, u* = u - f). Returns (status, u_star, V_star, C_star, W_lead,
+    GRP row).
     """
+    nan = math.nan
     if not state_is_valid(params, row, V, u, P):
-        return INVALID_STATE, math.nan, math.nan, math.nan, math.nan
+        return INVALID_STATE, nan, nan, nan, nan, (nan, nan, nan, nan)
     side = side_state(params, row, V, P)
     f, df = wave_curve(side, P_star)
     v_star, c_star, kind, w, b, c, d = side_waves(side, P_star)
     if kind == NO_WAVE:
         w = side[S_C]
-    return OK, u + sign * f, v_star, c_star, w
+    return OK, u + sign * f, v_star, c_star, w, side_row(side, kind, P_star, v_star, c_star, w,
+                                                        b, f)
 
 
 @njit(**JIT)
@@ -428,10 +445,11 @@ def solve_side_given_velocity(params, row, V, u, P, u_star, sign, p_floor):
     Solves u* = u + sign f(P*) for P* > p_floor. If even P* = p_floor cannot hold the
     material (it moves away from the piston faster), the material separates: status
     OK with P* = nan and the free-surface velocity returned in place of u*.
-    Returns (status, P_star, u_material, V_star, C_star, W_lead, iterations).
+    Returns (status, P_star, u_material, V_star, C_star, W_lead, iterations, GRP row).
     """
+    nan = math.nan
     if not state_is_valid(params, row, V, u, P):
-        return INVALID_STATE, math.nan, math.nan, math.nan, math.nan, math.nan, 0
+        return INVALID_STATE, nan, nan, nan, nan, nan, 0, (nan, nan, nan, nan)
     side = side_state(params, row, V, P)
     target = sign * (u_star - u)
     lo = p_floor
@@ -439,7 +457,8 @@ def solve_side_given_velocity(params, row, V, u, P, u_star, sign, p_floor):
     if f_lo >= target:
         f0, df0 = wave_curve(side, 0.0)
         v_star, c_star, kind, w, b, c, d = side_waves(side, 0.0)
-        return OK, math.nan, u + sign * f0, v_star, c_star, w, 0
+        return (OK, math.nan, u + sign * f0, v_star, c_star, w, 0,
+                side_row(side, kind, 0.0, v_star, c_star, w, b, f0))
     hi = math.inf
     c_s = side[S_C]
     scale = max(abs(P), abs(p_floor), 1.0)
@@ -476,8 +495,9 @@ def solve_side_given_velocity(params, row, V, u, P, u_star, sign, p_floor):
             break
         P_star = P_new
     if not converged:
-        return NOT_CONVERGED, math.nan, math.nan, math.nan, math.nan, math.nan, iterations
+        return NOT_CONVERGED, nan, nan, nan, nan, nan, iterations, (nan, nan, nan, nan)
     v_star, c_star, kind, w, b, c, d = side_waves(side, P_star)
     if kind == NO_WAVE:
         w = c_s
-    return OK, P_star, u_star, v_star, c_star, w, iterations
+    return (OK, P_star, u_star, v_star, c_star, w, iterations,
+            side_row(side, kind, P_star, v_star, c_star, w, b, target))

@@ -2,50 +2,155 @@
 
 With linear data on each side (slopes ``(du/dr)_s``, ``(dP/dr)_s`` in the mass
 coordinate) the star values evolve as ``u*(t) = u* + t (du/dt)*``,
-``P*(t) = P* + t (dP/dt)*``. Each side contributes one linear relation (4.4a)
+``P*(t) = P* + t (dP/dt)*``. Each side contributes one linear relation (4.4a), its
+*row* ``(a_1, a_2, b_1, b_2)``:
 
-    right side:  a_11 (du/dt)* - a_12 (dP/dt)* =  b_1 (du/dr)_r - b_2 (dP/dr)_r
-    left side:   a_21 (du/dt)* + a_22 (dP/dt)* = -b_1 (du/dr)_l - b_2 (dP/dr)_l
+    right side:  a_1 (du/dt)* - a_2 (dP/dt)* =  b_1 (du/dr)_r - b_2 (dP/dr)_r
+    left side:   a_1 (du/dt)* + a_2 (dP/dt)* = -b_1 (du/dr)_l - b_2 (dP/dr)_l
 
-with the paper's rarefaction coefficients ``a = 1, a_2 = 1/C*, b_1 = C_s, b_2 = 1``
-(4.4b-e, first rows), which follow from differentiating the Riemann invariant through
-the fan (4.2)-(4.3). For shock sides the printed coefficients (4.4b-n) could not all be
-reconciled with a derivation here (several terms are dimensionally inconsistent as
-typeset, e.g. a_11 of (4.4f) and b_1 of (4.4m)), so emuscl uses the acoustic relation
-through the shock, ``a = 1, a_2 = 1/C*, b_1 = C*, b_2 = 1`` with ``C*`` the star
-sound speed: the characteristic relation (du/dt)* -+ (1/C*)(dP/dt)* of the linearised
-system. Both forms agree to O(jump) and the smooth-flow order test of the scheme
-confirms second order. The determinant a_11 a_22 + a_12 a_21 > 0 always (4.5).
+:func:`side_row` builds the row from the side summary of the Riemann solution; all W
+and C are Lagrangian speeds (kg m^-2 s^-1) and P/V has the units of C^2. Each row is
+the time derivative of the side's wave relation u* - u_s = +-f(P*; V_s, P_s) along a
+path r = r_0 + sigma t, with (2.1) giving, behind the wave, du* = u_t - sigma P_t/C*^2,
+dP* = P_t - sigma u_t and, ahead of it (smooth data on the side's isentrope, V_r =
+-P_r/C_s^2), du_s = -P_r + sigma u_r, dP_s = -C_s^2 u_r + sigma P_r. In general form
 
-A side next to a vacuum has (dP/dt)* = 0 (4.6) and its own (du/dt)* from (4.7).
+    a_1 = 1 + sigma f'(P*),  a_2 = sigma/C*^2 + f'(P*),
+    b_1 = sigma - C_s^2 g_s, b_2 = 1 - sigma g_s,
+
+with g_s the derivative of f with respect to the ahead state along its isentrope. The
+paper's rows are (water and gas rows printed times W; dividing a row by a constant
+leaves (4.4a)'s solution unchanged, so they are stored divided by W):
+
+- solid rarefaction (4.4b-e, first rows): sigma = 0, so (1, 1/C*, C_s, 1);
+- single shock of solid (4.4b-e, second and fourth rows) and water (4.4f-i, second
+  rows), sigma = W the shock speed: (W^2/(2C*^2) + 3/2, 3W/(2C*^2) + 1/(2W),
+  3W/2 + C_s^2/(2W), W^2/(2C_s^2) + 3/2);
+- solid elastic precursor + plastic shock (4.4b-e, third rows): the a-half of the
+  plastic shock (W_p) with the b-half of the precursor (W_e), the intermediate
+  state eliminated as in the paper;
+- gas shock (4.4k-n, second rows): the ideal-gas Hugoniot with x = (V* - V_s)/V_s;
+- water and gas rarefactions (4.4f-o, first rows): sigma = W_r, the chord speed
+  (P* - P_s)/(u-jump) of the fan, which is (4.4j) for water and (4.4o) for a gas; the
+  printed gas b-row equals W_r (W_r + C_s), W_r (W_r/C_s + 1), the water one.
+  **Correction:** the printed a_12 = W_r^2/C_s^2 + W_r/C* of (4.4g) and (4.4l) is
+  taken as W_r^2/C*^2 + W_r/C* (the general form; the printed one does not make the
+  left-hand side the characteristic combination (du/dt)* -+ (dP/dt)*/C* that the
+  exact fan requires, and differs from it by a factor C*^2/C_s^2 in its first term).
+  The row is stored scaled by C*/(C* + W_r): (1, 1/C*, rho C_s, rho) with
+  rho = C*(C_s + W_r)/(C_s(C* + W_r)), which stays finite at a gas-vacuum border
+  (C* = 0, rho = 0: (du/dt)* = 0 (4.7), as in the paper's limit a_11 -> infinity).
+
+No shock row is the acoustic relation any more; the acoustic row (1, 1/C_s, C_s, 1)
+remains only for a side without a wave. A C* that is not positive (a gas border at
+P* = 0) is replaced by C_s in a_2, which multiplies a (dP/dt)* of zero there (4.6).
+
+The determinant a_11 a_22 + a_12 a_21 > 0 always (4.5). A side next to a vacuum has
+(dP/dt)* = 0 (4.6) and its own (du/dt)* from (4.7).
 """
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
 from ..jit import INLINE, JIT
-from .wavecurves import ELASTIC_PLASTIC_RAREFACTION, ELASTIC_RAREFACTION, NO_WAVE, RAREFACTION
+from ..materials import GAS
+from .wavecurves import (
+    ELASTIC_PLASTIC_RAREFACTION,
+    ELASTIC_PLASTIC_SHOCKS,
+    ELASTIC_RAREFACTION,
+    NO_WAVE,
+    RAREFACTION,
+    S_C,
+    S_GAMMA,
+    S_P,
+    S_PHASE,
+    S_V,
+)
 
 
 @njit(**INLINE)
-def side_coefficients(kind, c_side, c_star):
-    """(a_1, a_2, b_1, b_2) of one side of (4.4a) for a wave of pattern ``kind``."""
-    if c_star <= 0.0:
-        c_star = c_side
-    if kind == RAREFACTION or kind == ELASTIC_RAREFACTION or kind == ELASTIC_PLASTIC_RAREFACTION:
-        return 1.0, 1.0 / c_star, c_side, 1.0
+def acoustic_row(c_side):
+    """The row of a side without a wave: the characteristic relation, (1, 1/C, C, 1)."""
+    return 1.0, 1.0 / c_side, c_side, 1.0
+
+
+@njit(**INLINE)
+def solid_rarefaction_row(c_side, c_star):
+    """(4.4b-e), P* <= P_s: (1, 1/C*, C_s, 1)."""
+    return 1.0, 1.0 / c_star, c_side, 1.0
+
+
+@njit(**INLINE)
+def shock_row(c_side, c_star, w_star, w_ahead):
+    """A shock row of (4.4b-i): its a-half differentiated along a shock of speed
+    ``w_star`` behind which the star state lies, its b-half along a shock of speed
+    ``w_ahead`` that the side's state enters. One shock (solid (4.4b-e) second and
+    fourth rows, water (4.4f-i) second rows divided by W_w): both are W; the solid's
+    precursor and plastic shock (third rows): W_p and W_e."""
+    a1 = 0.5 * w_star * w_star / (c_star * c_star) + 1.5
+    a2 = 1.5 * w_star / (c_star * c_star) + 0.5 / w_star
+    b1 = 1.5 * w_ahead + 0.5 * c_side * c_side / w_ahead
+    b2 = 0.5 * w_ahead * w_ahead / (c_side * c_side) + 1.5
+    return a1, a2, b1, b2
+
+
+@njit(**INLINE)
+def gas_shock_row(c_side, c_star, w, x, gamma):
+    """(4.4k-n), P* > P_s, divided by W_g, with x = (V* - V_s)/V_s (negative)."""
+    k_star = 1.0 + 0.25 * (gamma + 1.0) * x
+    c2 = c_side * c_side
+    a1 = 1.0 + k_star
+    a2 = w / (c_star * c_star) + k_star / w
+    b1 = w - 0.5 * x * w + c2 / w - 0.25 * (gamma - 1.0) * x * c2 / w
+    b2 = 2.0 - 0.25 * (gamma - 1.0) * x - 0.5 * x * w * w / c2
+    return a1, a2, b1, b2
+
+
+@njit(**INLINE)
+def fluid_rarefaction_row(c_side, c_star, w_chord):
+    """(4.4f-i), (4.4k-n), P* <= P_s, with the chord speed ``w_chord`` ((4.4j), (4.4o))
+    and a_12 as derived (module docstring), scaled by C*/(C* + W_r)."""
+    ratio = c_star * (c_side + w_chord) / (c_side * (c_star + w_chord))
+    a2 = 1.0 / c_star if c_star > 0.0 else 1.0 / c_side
+    return 1.0, a2, ratio * c_side, ratio
+
+
+@njit(**JIT)
+def side_row(side, kind, P_star, v_star, c_star, w_lead, w_trail, f):
+    """The row (a_1, a_2, b_1, b_2) of (4.4a) for one side.
+
+    ``side`` is the side summary (:func:`emuscl.riemann.wavecurves.side_state`), ``kind``
+    the wave pattern and (V*, C*, speed_a, speed_b) what
+    :func:`~emuscl.riemann.wavecurves.side_waves` returns at ``P_star``, and ``f`` the
+    wave curve f(P*) (its u-jump)."""
+    c_side = side[S_C]
     if kind == NO_WAVE:
-        return 1.0, 1.0 / c_side, c_side, 1.0
-    return 1.0, 1.0 / c_star, c_star, 1.0
+        return acoustic_row(c_side)
+    if kind == ELASTIC_RAREFACTION or kind == ELASTIC_PLASTIC_RAREFACTION:
+        # C_s: the fan's head speed (w_lead)
+        return solid_rarefaction_row(w_lead, c_star if c_star > 0.0 else w_lead)
+    if kind == RAREFACTION:
+        w_chord = (P_star - side[S_P]) / f
+        if not (w_chord > 0.0 and math.isfinite(w_chord)):
+            w_chord = c_side
+        return fluid_rarefaction_row(c_side, c_star, w_chord)
+    if kind == ELASTIC_PLASTIC_SHOCKS:
+        return shock_row(c_side, c_star, w_trail, w_lead)
+    if side[S_PHASE] == GAS:
+        return gas_shock_row(c_side, c_star, w_lead, (v_star - side[S_V]) / side[S_V],
+                             side[S_GAMMA])
+    return shock_row(c_side, c_star, w_lead, w_lead)
 
 
 @njit(**INLINE)
-def node_time_derivatives(kind_l, c_l, c_star_l, du_dr_l, dp_dr_l,
-                          kind_r, c_r, c_star_r, du_dr_r, dp_dr_r):
-    """((du/dt)*, (dP/dt)*) at a node without vacuum: the 2x2 system (4.4a)."""
-    a11, a12, b1r, b2r = side_coefficients(kind_r, c_r, c_star_r)
-    a21, a22, b1l, b2l = side_coefficients(kind_l, c_l, c_star_l)
+def node_time_derivatives(row_l, du_dr_l, dp_dr_l, row_r, du_dr_r, dp_dr_r):
+    """((du/dt)*, (dP/dt)*) at a node without vacuum: the 2x2 system (4.4a) of the
+    rows of the left and right sides (:func:`side_row`)."""
+    a11, a12, b1r, b2r = row_r
+    a21, a22, b1l, b2l = row_l
     rhs_right = b1r * du_dr_r - b2r * dp_dr_r
     rhs_left = -b1l * du_dr_l - b2l * dp_dr_l
     det = a11 * a22 + a12 * a21
@@ -55,23 +160,23 @@ def node_time_derivatives(kind_l, c_l, c_star_l, du_dr_l, dp_dr_l,
 
 
 @njit(**INLINE)
-def border_velocity_derivative(kind, c_side, c_star, du_dr, dp_dr, sign):
+def border_velocity_derivative(row, du_dr, dp_dr, sign):
     """(du/dt)* of a border next to a vacuum (4.6), (4.7); ``sign`` +1 if the material
     lies right of the node, -1 if left."""
-    a1, a2, b1, b2 = side_coefficients(kind, c_side, c_star)
+    a1, a2, b1, b2 = row
     return (sign * b1 * du_dr - b2 * dp_dr) / a1
 
 
 @njit(**JIT)
-def border_pressure_derivative(kind, c_side, c_star, du_dr, dp_dr, sign, du_dt):
+def border_pressure_derivative(row, du_dr, dp_dr, sign, du_dt):
     """(dP/dt)* of a border whose velocity derivative is prescribed (wall, piston)."""
-    a1, a2, b1, b2 = side_coefficients(kind, c_side, c_star)
+    a1, a2, b1, b2 = row
     # right side: a1 u_t - a2 P_t = b1 u_r - b2 P_r ; left side: a1 u_t + a2 P_t = -b1 u_r - b2 P_r
     return sign * (a1 * du_dt - sign * b1 * du_dr + b2 * dp_dr) / a2
 
 
 @njit(**JIT)
-def border_velocity_given_pressure(kind, c_side, c_star, du_dr, dp_dr, sign, dp_dt):
+def border_velocity_given_pressure(row, du_dr, dp_dr, sign, dp_dt):
     """(du/dt)* of a border whose pressure derivative is prescribed (pressure boundary)."""
-    a1, a2, b1, b2 = side_coefficients(kind, c_side, c_star)
+    a1, a2, b1, b2 = row
     return (sign * b1 * du_dr - b2 * dp_dr + sign * a2 * dp_dt) / a1

@@ -25,11 +25,12 @@ from ..riemann.exact import (
     state_is_valid,
 )
 from ..riemann.grp import (
+    acoustic_row,
     border_pressure_derivative,
     border_velocity_derivative,
     border_velocity_given_pressure,
 )
-from ..riemann.wavecurves import NO_WAVE, SHOCK, side_state
+from ..riemann.wavecurves import side_state
 from .events import record_event
 from .fracture import node_threshold
 from .grid import (
@@ -67,14 +68,16 @@ def table_value(table, t):
 
 @njit(**JIT)
 def free_surface(params, row, V, u, P, sign):
-    """The material's border next to a vacuum (3.15): (status, u*, V*, C*, W, kind).
+    """The material's border next to a vacuum (3.15): (status, u*, V*, C*, W, GRP row).
 
     ``sign`` (float) is MATERIAL_RIGHT (+1.0) when the material lies right of the node,
     MATERIAL_LEFT (-1.0) left."""
     if not state_is_valid(params, row, V, u, P):
-        return INVALID_STATE, math.nan, math.nan, math.nan, math.nan, NO_WAVE
-    u_star, v_star, c_star, w, kind = free_border(side_state(params, row, V, P), u, sign)
-    return OK, u_star, v_star, c_star, w, kind
+        nan = math.nan
+        return INVALID_STATE, nan, nan, nan, nan, (nan, nan, nan, nan)
+    u_star, v_star, c_star, w, kind, grp_row = free_border(side_state(params, row, V, P), u,
+                                                           sign)
+    return OK, u_star, v_star, c_star, w, grp_row
 
 
 @njit(**JIT)
@@ -82,30 +85,32 @@ def boundary_node(params, kind, table, t, row, V, u, P, sign, separated, gap, ep
     """Solve a boundary node.
 
     Returns (status, separated, u_material, u_outside, P*, dP/dt prescribed,
-    du/dt prescribed, V*, C*, W, wave kind, mode) with mode one of ``BORDER_*``.
+    du/dt prescribed, V*, C*, W, GRP row (4.4a), mode) with mode one of ``BORDER_*``.
     """
     if kind == BC_VACUUM:
-        status, u_b, v_star, c_star, w, wave = free_surface(params, row, V, u, P, sign)
-        return status, 0, u_b, u_b, 0.0, 0.0, 0.0, v_star, c_star, w, wave, BORDER_FREE
+        status, u_b, v_star, c_star, w, grp_row = free_surface(params, row, V, u, P, sign)
+        return status, 0, u_b, u_b, 0.0, 0.0, 0.0, v_star, c_star, w, grp_row, BORDER_FREE
     if kind == BC_TRANSMISSIVE:
         c = lagrangian_sound_speed(params, row, V, P)
-        return OK, 0, u, u, P, 0.0, 0.0, V, c, c, NO_WAVE, BORDER_TRANSMISSIVE
+        return OK, 0, u, u, P, 0.0, 0.0, V, c, c, acoustic_row(c), BORDER_TRANSMISSIVE
     value, rate = table_value(table, t)
     if kind == BC_PRESSURE:
-        status, u_b, v_star, c_star, w = solve_side_given_pressure(params, row, V, u, P, value, sign)
-        return status, 0, u_b, u_b, value, rate, 0.0, v_star, c_star, w, SHOCK, BORDER_PRESSURE
+        status, u_b, v_star, c_star, w, grp_row = solve_side_given_pressure(params, row, V, u, P,
+                                                                           value, sign)
+        return (status, 0, u_b, u_b, value, rate, 0.0, v_star, c_star, w, grp_row,
+                BORDER_PRESSURE)
     # wall (value 0) or prescribed velocity
     if separated and gap > eps:
-        status, u_b, v_star, c_star, w, wave = free_surface(params, row, V, u, P, sign)
-        return status, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, wave, BORDER_FREE
-    status, p_star, u_b, v_star, c_star, w, its = solve_side_given_velocity(
+        status, u_b, v_star, c_star, w, grp_row = free_surface(params, row, V, u, P, sign)
+        return status, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, grp_row, BORDER_FREE
+    status, p_star, u_b, v_star, c_star, w, its, grp_row = solve_side_given_velocity(
         params, row, V, u, P, value, sign, p_floor)
     if status != OK:
         return (status, 0, math.nan, value, math.nan, 0.0, rate, math.nan, math.nan, math.nan,
-                NO_WAVE, BORDER_VELOCITY)
+                grp_row, BORDER_VELOCITY)
     if math.isnan(p_star):  # the material moves away faster than the wall: it separates
-        return OK, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, SHOCK, BORDER_FREE
-    return OK, 0, value, value, p_star, 0.0, rate, v_star, c_star, w, SHOCK, BORDER_VELOCITY
+        return OK, 1, u_b, value, 0.0, 0.0, rate, v_star, c_star, w, grp_row, BORDER_FREE
+    return OK, 0, value, value, p_star, 0.0, rate, v_star, c_star, w, grp_row, BORDER_VELOCITY
 
 
 @njit(**INLINE)
@@ -136,8 +141,8 @@ def _boundary_separation(node_f, node_i, i, separated, right_end, events, n_even
 
 
 @njit(**INLINE)
-def _boundary_derivatives(order, mode, separated, wave, w, c_star, du_dr, dp_dr, sign,
-                          p_rate, u_rate):
+def _boundary_derivatives(order, mode, separated, grp_row, du_dr, dp_dr, sign, p_rate,
+                          u_rate):
     """(du/dt of the material's border, dP/dt, du/dt of the outer side) of a boundary
     node: the GRP relations (4.6), (4.7) for a free border, (4.4a) on the material's
     side with the prescribed velocity or pressure rate otherwise (order 2; order 1 keeps
@@ -148,13 +153,13 @@ def _boundary_derivatives(order, mode, separated, wave, w, c_star, du_dr, dp_dr,
     ut_out = u_rate if order == 2 else 0.0
     if order == 2:
         if mode == BORDER_FREE:
-            ut_mat = border_velocity_derivative(wave, w, c_star, du_dr, dp_dr, sign)
+            ut_mat = border_velocity_derivative(grp_row, du_dr, dp_dr, sign)
         elif mode == BORDER_VELOCITY:
             ut_mat = u_rate
-            pt_mat = border_pressure_derivative(wave, w, c_star, du_dr, dp_dr, sign, u_rate)
+            pt_mat = border_pressure_derivative(grp_row, du_dr, dp_dr, sign, u_rate)
         elif mode == BORDER_PRESSURE:
             pt_mat = p_rate
-            ut_mat = border_velocity_given_pressure(wave, w, c_star, du_dr, dp_dr, sign, p_rate)
+            ut_mat = border_velocity_given_pressure(grp_row, du_dr, dp_dr, sign, p_rate)
             ut_out = ut_mat
         if separated == 0 and mode != BORDER_FREE:
             ut_out = ut_mat
@@ -211,7 +216,7 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
     p_floor = node_threshold(params, row, row, False)
     if int(params[row, PHASE]) == SOLID:
         p_floor = 0.0
-    (status, separated, u_mat, u_out, p_star, p_rate, u_rate, v_star, c_star, w, wave,
+    (status, separated, u_mat, u_out, p_star, p_rate, u_rate, v_star, c_star, w, grp_row,
      mode) = boundary_node(params, kind, table, t, row, V, u, P, sign,
                            node_i[NI_VAC, i] != 0, gap, eps, p_floor)
     if status != OK:
@@ -219,8 +224,8 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
     n_events = _boundary_separation(node_f, node_i, i, separated, right_end, events, n_events)
     du_dr = cell_f[C_SU, j] / cell_f[C_DM, j]
     dp_dr = cell_f[C_SP, j] / cell_f[C_DM, j]
-    ut_mat, pt_mat, ut_out = _boundary_derivatives(order, mode, separated, wave, w, c_star,
-                                                   du_dr, dp_dr, sign, p_rate, u_rate)
+    ut_mat, pt_mat, ut_out = _boundary_derivatives(order, mode, separated, grp_row, du_dr,
+                                                   dp_dr, sign, p_rate, u_rate)
     _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
                     v_star, c_star, w)
     return STEP_OK, n_events

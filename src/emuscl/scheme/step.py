@@ -156,9 +156,9 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             node_f[N_PV, i] = p_v
         gap = node_f[N_XP, i] - node_f[N_XM, i]
         if node_i[NI_VAC, i] != 0 and gap > eps:
-            status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl,
+            status_l, u_l, v_l, c_l, w_l, row_grp_l = free_surface(params, row_l, vl, ul, pl,
                                                              MATERIAL_LEFT)
-            status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr,
+            status_r, u_r, v_r, c_r, w_r, row_grp_r = free_surface(params, row_r, vr, ur, pr,
                                                              MATERIAL_RIGHT)
             if status_l != OK or status_r != OK:
                 node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
@@ -176,10 +176,10 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             ut_r = 0.0
             if order == 2:
                 ut_l = border_velocity_derivative(
-                    k_l, w_l, c_l, cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
+                    row_grp_l, cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
                     cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1], MATERIAL_LEFT)
                 ut_r = border_velocity_derivative(
-                    k_r, w_r, c_r, cell_f[C_SU, i] / cell_f[C_DM, i],
+                    row_grp_r, cell_f[C_SU, i] / cell_f[C_DM, i],
                     cell_f[C_SP, i] / cell_f[C_DM, i], MATERIAL_RIGHT)
             node_f[N_UTM, i] = ut_l
             node_f[N_UTP, i] = ut_r
@@ -225,11 +225,10 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         # an open vacuum here is narrower than eps (see above)
         if order == 2 and res.vacuum == 0 and not flat:
             du_dt, dp_dt = node_time_derivatives(
-                res.kind_left, res.w_left, res.c_star_left,
-                cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
+                res.row_left, cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
                 cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1],
-                res.kind_right, res.w_right, res.c_star_right,
-                cell_f[C_SU, i] / cell_f[C_DM, i], cell_f[C_SP, i] / cell_f[C_DM, i])
+                res.row_right, cell_f[C_SU, i] / cell_f[C_DM, i],
+                cell_f[C_SP, i] / cell_f[C_DM, i])
         node_f[N_UTM, i] = du_dt
         node_f[N_UTP, i] = du_dt
         node_f[N_PT, i] = dp_dt
