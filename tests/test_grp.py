@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from emuscl import materials as mats
-from emuscl.eos import solid_tau
+from emuscl.eos import murnaghan_w, solid_tau
 from emuscl.materials import RHO_A
 from emuscl.riemann.exact import MATERIAL_LEFT, MATERIAL_RIGHT, OK, solve_node
 from emuscl.riemann.grp import (
@@ -38,7 +38,10 @@ from emuscl.riemann.wavecurves import (
     ELASTOPLASTIC_SHOCK,
     NO_WAVE,
     RAREFACTION,
+    S_A,
+    S_D2,
     SHOCK,
+    ZERO_PRECURSOR,
     side_state,
     side_waves,
     wave_curve,
@@ -361,3 +364,19 @@ def test_side_row_of_a_fan_into_vacuum_is_finite():
     side = side_state(params, 0, 1.0, 1.0e5)
     row = side_row(side, RAREFACTION, 0.0, math.inf, 0.0, side[3], 0.0, -1.0e3)
     assert all(math.isfinite(x) for x in row)
+
+
+def test_side_on_its_compression_yield_line_has_the_plastic_single_shock_row():
+    """P_2 = P_s (a state on the compression yield line): no precursor, so the row is the
+    single-shock row of the plastic shock, with the compression branch's C_s ahead."""
+    params = mats.pack([mats.LIBRARY["rock"]])
+    V = 0.99 / params[0, RHO_A]
+    P = murnaghan_w(params, 0, V) + 2.0 * params[0, mats.YIELD_Y] / 3.0
+    side = side_state(params, 0, V, P)
+    assert side[S_D2] <= ZERO_PRECURSOR
+    res = solve_node(params, 0, V, 20.0, P, 0, V, -20.0, P, -1e300, math.nan)
+    assert res.kind_left == ELASTIC_PLASTIC_SHOCKS
+    v_star, c_star, kind, w_e, w_p, c, d = side_waves(side, res.p_star)
+    c_plastic = math.sqrt(side[S_A] / V)
+    assert res.row_left == pytest.approx(shock_row(c_plastic, c_star, w_p, w_p), rel=1e-12)
+    assert c_plastic < 0.9 * side[3]  # the elastic speed the paper's third row would use

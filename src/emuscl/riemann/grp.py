@@ -28,7 +28,11 @@ leaves (4.4a)'s solution unchanged, so they are stored divided by W):
   3W/2 + C_s^2/(2W), W^2/(2C_s^2) + 3/2);
 - solid elastic precursor + plastic shock (4.4b-e, third rows): the a-half of the
   plastic shock (W_p) with the b-half of the precursor (W_e), the intermediate
-  state eliminated as in the paper;
+  state eliminated as in the paper. **Choice:** a side on its compression yield line
+  (P_2 = P_s, the pattern reported as a precursor of zero strength at the elastic
+  speed) has no precursor: its row is the single plastic shock's (W_p, with the
+  compression branch's C_s). The paper's cases assume P_s < P_2; taking its third
+  rows there would weigh the slopes with the elastic impedance across a plastic wave;
 - gas shock (4.4k-n, second rows): the ideal-gas Hugoniot with x = (V* - V_s)/V_s;
 - water and gas rarefactions (4.4f-o, first rows): sigma = W_r, the chord speed
   (P* - P_s)/(u-jump) of the fan, which is (4.4j) for water and (4.4o) for a gas; the
@@ -63,11 +67,15 @@ from .wavecurves import (
     ELASTIC_RAREFACTION,
     NO_WAVE,
     RAREFACTION,
+    S_A,
+    S_BETA,
     S_C,
+    S_D2,
     S_GAMMA,
     S_P,
     S_PHASE,
     S_V,
+    ZERO_PRECURSOR,
 )
 
 
@@ -138,6 +146,12 @@ def side_row(side, kind, P_star, v_star, c_star, w_lead, w_trail, f):
             w_chord = c_side
         return fluid_rarefaction_row(c_side, c_star, w_chord)
     if kind == ELASTIC_PLASTIC_SHOCKS:
+        if side[S_D2] <= ZERO_PRECURSOR:
+            # P_2 = P_s: no precursor, one plastic shock from s (the compression branch's
+            # sound speed at s ahead of it)
+            c_plastic = math.sqrt(side[S_A] * math.exp((side[S_BETA] + 1.0) * side[S_D2])
+                                  / side[S_V])
+            return shock_row(c_plastic, c_star, w_trail, w_trail)
         return shock_row(c_side, c_star, w_trail, w_lead)
     if side[S_PHASE] == GAS:
         return gas_shock_row(c_side, c_star, w_lead, (v_star - side[S_V]) / side[S_V],

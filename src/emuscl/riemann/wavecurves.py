@@ -51,6 +51,10 @@ ELASTIC_SHOCK = 5
 ELASTIC_PLASTIC_SHOCKS = 6  # elastic precursor + plastic shock
 ELASTOPLASTIC_SHOCK = 7  # single steady shock above P_3
 
+# A yield point 2 closer than this (in delta = ln(V_s/V)) to the side's state: the side
+# is on its compression yield line and has no elastic precursor.
+ZERO_PRECURSOR = 1e-12
+
 # Side tuple fields.
 S_PHASE, S_V, S_P, S_C, S_A, S_BETA, S_G, S_D1, S_D2, S_P1, S_P2, S_W2, S_P3, S_GAMMA = range(14)
 
@@ -77,7 +81,7 @@ def _condensed_side(params, row, V, P):
     p1 = P + curve_dp(a_s, beta, G, d1, d2, d1)
     p2 = P + curve_dp(a_s, beta, G, d1, d2, d2)
     elastic_c2 = (a_s + (4.0 / 3.0) * G) / V
-    if d2 > 1e-12:
+    if d2 > ZERO_PRECURSOR:
         w2 = math.sqrt((p2 - P) / (-V * math.expm1(-d2)))
     else:
         w2 = math.sqrt(elastic_c2)
