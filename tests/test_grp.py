@@ -7,6 +7,12 @@ so a node with the same state on both sides and the fan's gradients as its slope
 predict the fan's own time derivatives at a fixed mass coordinate, ``u_t = -P_mu`` and
 ``P_t = -C^2 u_mu``. Both sides of that identity are measured by central differences of
 the sampled solution in ``mu`` and in ``t``, for a gas, water and an elastic solid.
+
+Shock sides are checked against the jump conditions themselves: with the rates the
+rows give, the wave relation u* - u_s = +-f(P*) of each side must stay satisfied along
+its shock path at t = 0+ (:func:`reference_rates` differentiates it numerically, with
+the exact wave curves and the data advanced by (2.1)). Rarefaction rows of water and
+gas are checked against the exact centred-fan factor sqrt(C*/C_s).
 """
 
 from __future__ import annotations

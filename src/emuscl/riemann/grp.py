@@ -34,6 +34,8 @@ leaves (4.4a)'s solution unchanged, so they are stored divided by W):
   compression branch's C_s). The paper's cases assume P_s < P_2; taking its third
   rows there would weigh the slopes with the elastic impedance across a plastic wave;
 - gas shock (4.4k-n, second rows): the ideal-gas Hugoniot with x = (V* - V_s)/V_s;
+  like every row it takes the data ahead as isentropic (an entropy slope of a gas
+  cell's V is not seen by (4.4));
 - water and gas rarefactions (4.4f-o, first rows): sigma = W_r, the chord speed
   (P* - P_s)/(u-jump) of the fan, which is (4.4j) for water and (4.4o) for a gas; the
   printed gas b-row equals W_r (W_r + C_s), W_r (W_r/C_s + 1), the water one.
@@ -45,9 +47,10 @@ leaves (4.4a)'s solution unchanged, so they are stored divided by W):
   rho = C*(C_s + W_r)/(C_s(C* + W_r)), which stays finite at a gas-vacuum border
   (C* = 0, rho = 0: (du/dt)* = 0 (4.7), as in the paper's limit a_11 -> infinity).
 
-No shock row is the acoustic relation any more; the acoustic row (1, 1/C_s, C_s, 1)
-remains only for a side without a wave. A C* that is not positive (a gas border at
-P* = 0) is replaced by C_s in a_2, which multiplies a (dP/dt)* of zero there (4.6).
+The acoustic row (1, 1/C_s, C_s, 1), the characteristic relation, is used only where
+the paper gives no row: a side without a wave. A C* that is not positive (a gas border
+at P* = 0) is replaced by C_s in a_2, which multiplies a (dP/dt)* of zero there (4.6).
+docs/theory.md (section 5.1) lists these choices with their measured effect.
 
 The determinant a_11 a_22 + a_12 a_21 > 0 always (4.5). A side next to a vacuum has
 (dP/dt)* = 0 (4.6) and its own (du/dt)* from (4.7).
