@@ -117,8 +117,27 @@ def test_5_12_a_closing_vacuum_sets_the_step_to_its_closing_time():
     g[N_USM, 2], g[N_USP, 2] = 1.0, -1.0
     gap = g[N_XP, 2] - g[N_XM, 2]
     dt = step(grid)
-    assert dt == (gap + 0.25 * EPS) / 2.0
-    assert gap - 2.0 * dt == pytest.approx(-0.25 * EPS, rel=1e-9)
+    assert dt == pytest.approx((gap - 0.25 * EPS) / 2.0, rel=1e-15)
+    assert gap - 2.0 * dt == pytest.approx(0.25 * EPS, rel=1e-9)
+
+
+def test_an_accelerating_closing_lands_on_its_target_gap():
+    """Borders closing at 1 m/s and accelerating towards each other at 20 m/s^2: the gap
+    g(s) = gap - s - 10 s^2 reaches eps/4 at s = (-1 + sqrt(1 + 40 (gap - eps/4)))/20;
+    the step is that time and the gap after it is eps/4 (the estimate from the mean
+    closing speed over the CFL step lands at 0.14 m, where the next step cuts again)."""
+    grid = air_cells()
+    g = grid.node_f
+    grid.node_i[NI_VAC, 2] = 1
+    g[N_XP, 2] = g[N_XM, 2] + 0.2
+    g[N_PS, 2] = 0.0
+    g[N_USM, 2], g[N_USP, 2] = 0.5, -0.5
+    g[N_UTM, 2], g[N_UTP, 2] = 10.0, -10.0
+    gap = g[N_XP, 2] - g[N_XM, 2]
+    exact = (-1.0 + math.sqrt(1.0 + 40.0 * (gap - 0.25 * EPS))) / 20.0
+    dt = step(grid)
+    assert dt == pytest.approx(exact, rel=1e-12)
+    assert gap - dt - 10.0 * dt * dt == pytest.approx(0.25 * EPS, rel=1e-9)
 
 
 def test_a_vacuum_closing_by_less_than_half_epsilon_keeps_the_step():

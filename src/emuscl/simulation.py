@@ -36,6 +36,7 @@ from .scheme.grid import (
 )
 from .scheme import warmup
 from .scheme.driver import STEP_BUFFER, StepSettings, Workspace, advance_until
+from .scheme.run import REC_DT
 
 CHUNK_SECONDS = 0.1  # the loop returns to Python (frames, signals) about this often
 
@@ -208,8 +209,8 @@ class Simulation:
 
     # -- frames --------------------------------------------------------------------
 
-    def frame_arrays(self):
-        g = self.grid
+    def frame_arrays(self, grid: Grid | None = None):
+        g = self.grid if grid is None else grid
         n = g.n_cells
         x, rho, u, p, e, tau = (np.empty(n) for _ in range(6))
         cell_output(g.params, g.cell_f, g.cell_i, g.node_f, x, rho, u, p, e, tau)
@@ -366,17 +367,23 @@ class Simulation:
         t = self.t
         helper = warmup.start(work.kernel_arguments(g, t, frames[-1], self.settings, work.steps))
         try:
+            t_end = frames[-1]
             while next_frame < len(frames):
-                target = frames[next_frame]
                 limit = max(1, min(STEP_BUFFER, int(CHUNK_SECONDS / seconds_per_step)))
                 if max_steps is not None:
                     limit = min(limit, max_steps - self.steps)
                 if checkpoint_every is not None and checkpoint_every.steps:
                     limit = min(limit, checkpoint_every.steps - self.steps % checkpoint_every.steps)
+                # the run steps towards t_end; an earlier frame comes from a copy
+                frame_due = frames[next_frame] < t_end
+                if frame_due:
+                    limit = min(limit, self._steps_to_frame(frames[next_frame] - t))
+                    before = (t, g.copy())
                 chunk_start = time.perf_counter()
-                chunk = advance_until(g, work, t, target, self.settings, max_steps=limit)
+                chunk = advance_until(g, work, t, t_end, self.settings, max_steps=limit)
                 if chunk.steps:
                     seconds_per_step = max((time.perf_counter() - chunk_start) / chunk.steps, 1e-7)
+                    self._dt_recent = float(np.max(work.steps[:chunk.steps, REC_DT]))
                 self.steps += chunk.steps
                 self._flush_steps(writer, work.steps, chunk.steps)
                 self.events.extend(work.event_rows(chunk.n_events))
@@ -389,9 +396,11 @@ class Simulation:
                 self.t = t
                 if chunk.status != STEP_OK:
                     raise self._failure(chunk.status, t, work.failure, work.faces, writer)
-                if t == target:
-                    cells, nodes = self.frame_arrays()
-                    writer.write_frame(t, cells, nodes)
+                while next_frame < len(frames) and frames[next_frame] <= t:
+                    t_frame = frames[next_frame]
+                    grid = g if t_frame == t else self._frame_grid(before, t_frame)
+                    cells, nodes = self.frame_arrays(grid)
+                    writer.write_frame(t_frame, cells, nodes)
                     self._frames_written += 1
                     next_frame += 1
                 if checkpoint_every is not None and checkpoint_every.due(self, time.perf_counter()):
@@ -404,7 +413,7 @@ class Simulation:
                         f"{self.output}: interrupted at t = {t:.6e} s (step {self.steps}); every "
                         "frame so far is kept with a checkpoint: continue with --resume")
                 if max_steps is not None and self.steps >= max_steps:
-                    if t != target:
+                    if next_frame == 0 or frames[next_frame - 1] != t:
                         cells, nodes = self.frame_arrays()
                         writer.write_frame(t, cells, nodes)
                     break
@@ -414,6 +423,32 @@ class Simulation:
             if bar is not None:
                 bar.close()
         self.wall_time = time.perf_counter() - wall
+
+    def _steps_to_frame(self, span: float) -> int:
+        """Steps the run may take in one chunk towards a frame ``span`` seconds ahead:
+        one fewer than the frame is away at the largest recent step, so that a chunk
+        seldom passes the frame (when it does, :meth:`_frame_grid` replays it from its
+        start), and at least 1."""
+        dt = getattr(self, "_dt_recent", 0.0)
+        if not dt > 0.0:
+            return 1
+        return max(1, min(STEP_BUFFER, int(span / dt) - 1))
+
+    def _frame_grid(self, before, t_frame: float) -> Grid:
+        """The state at ``t_frame`` for a frame the run has stepped past: a copy of the
+        grid from the chunk's start (``before`` = (t, grid)) stepped to ``t_frame``, its
+        last step cut to land there. The run itself never cuts a step for a frame, so
+        its steps and results do not depend on which frames are written."""
+        t, grid = before
+        work = getattr(self, "_frame_workspace", None)
+        if work is None:
+            work = self._frame_workspace = Workspace(grid)
+        while t < t_frame:
+            chunk = advance_until(grid, work, t, t_frame, self.settings)
+            if chunk.status != STEP_OK:
+                raise self._failure(chunk.status, chunk.t, work.failure, work.faces, None)
+            t = chunk.t
+        return grid
 
     def _flush_steps(self, writer, buffer, filled):
         if filled == 0:

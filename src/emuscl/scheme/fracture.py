@@ -9,6 +9,12 @@ from numba import njit
 from ..eos import clipped_tau, curve_constants, curve_delta, yield_deltas
 from ..jit import INLINE, JIT
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, TB_LAMBDA, TB_PF, WATER
+from .grid import C_DM, C_V, CI_ROW, NI_CRACKED, NI_TB, TB_CRACKED
+
+#: Width of the contact band of a crack that has opened before, as a fraction of the
+#: thinner of its two slabs: a gap narrower than this is a contact, not a vacuum (the
+#: Riemann problem with p_v = 0 decides whether the faces press or separate).
+CONTACT_FRACTION = 1e-2
 
 
 @njit(**INLINE)
@@ -30,6 +36,29 @@ def node_threshold(params, row_l, row_r, cracked):
     if phase_l == WATER and phase_r == WATER:
         return max(params[row_l, P_V], params[row_r, P_V])
     return params[row_r, P_V] if phase_r == WATER else params[row_l, P_V]
+
+
+@njit(**INLINE)
+def contact_band(params, cell_f, cell_i, node_i, i, eps):
+    """The gap below which node i is treated as closed (Section 5: vacuums narrower than
+    epsilon are ignored): ``eps``, except at an interior node of solids that has opened
+    before (phi = 0 in (2.11)), where it is CONTACT_FRACTION of the thinner slab.
+
+    A crack's faces that touch again under a stress wave separate and meet again at
+    every tension and compression phase of the wave: gaps a small fraction of a cell
+    wide, below what the scheme resolves in a step. Within the band the node's Riemann
+    problem with p_v = 0 carries the contact (P* >= 0, or separation at P* = 0) without
+    a vacuum event and without cutting the step to a closing time (5.12)."""
+    if i <= 0 or i >= cell_f.shape[1] or node_i[NI_CRACKED, i] == 0:
+        return eps
+    if node_i[NI_TB, i] == TB_CRACKED:  # cracked by (5.3b), not opened yet
+        return eps
+    row_l = cell_i[CI_ROW, i - 1]
+    row_r = cell_i[CI_ROW, i]
+    if int(params[row_l, PHASE]) != SOLID or int(params[row_r, PHASE]) != SOLID:
+        return eps
+    width = min(cell_f[C_V, i - 1] * cell_f[C_DM, i - 1], cell_f[C_V, i] * cell_f[C_DM, i])
+    return max(eps, CONTACT_FRACTION * width)
 
 
 @njit(**JIT)

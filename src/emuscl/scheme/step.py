@@ -36,7 +36,7 @@ from ..riemann.exact import MATERIAL_LEFT, MATERIAL_RIGHT, OK, solve_node
 from ..riemann.grp import border_velocity_derivative, node_time_derivatives
 from .boundary import free_surface, solve_boundary
 from .events import record_event
-from .fracture import damage_rate, has_fatigue, node_threshold, threshold_volume
+from .fracture import contact_band, damage_rate, has_fatigue, node_threshold, threshold_volume
 from .grid import (
     C_DM, C_P, C_SP, C_SU, C_SV, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER, CI_ROW,
     D_INDEX, D_WHAT, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR,
@@ -155,7 +155,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         if node_f[N_PV, i] != p_v:  # a read is cheaper than a write that changes nothing
             node_f[N_PV, i] = p_v
         gap = node_f[N_XP, i] - node_f[N_XM, i]
-        if node_i[NI_VAC, i] != 0 and gap > eps:
+        band = contact_band(params, cell_f, cell_i, node_i, i, eps)
+        if node_i[NI_VAC, i] != 0 and gap > band:
             status_l, u_l, v_l, c_l, w_l, k_l = free_surface(params, row_l, vl, ul, pl,
                                                              MATERIAL_LEFT)
             status_r, u_r, v_r, c_r, w_r, k_r = free_surface(params, row_r, vr, ur, pr,
@@ -201,7 +202,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         node_f[N_CP, i] = res.c_star_right
         node_i[NI_ITER, i] = res.iterations
         if res.vacuum != 0:
-            if node_i[NI_VAC, i] == 0:
+            # a crack's faces separating within its contact band stay a contact
+            if node_i[NI_VAC, i] == 0 and (band == eps or gap > band):
                 node_i[NI_VAC, i] = 1
                 tuler_butcher = node_i[NI_TB, i] == TB_CRACKED
                 node_i[NI_CAUSE, i] = CAUSE_TULER_BUTCHER if tuler_butcher else CAUSE_RIEMANN
@@ -222,7 +224,7 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         dp_dt = 0.0
         flat = (cell_f[C_SU, i - 1] == 0.0 and cell_f[C_SP, i - 1] == 0.0
                 and cell_f[C_SU, i] == 0.0 and cell_f[C_SP, i] == 0.0)  # (4.4) gives 0
-        # an open vacuum here is narrower than eps (see above)
+        # an open vacuum here is narrower than its band (see above)
         if order == 2 and res.vacuum == 0 and not flat:
             du_dt, dp_dt = node_time_derivatives(
                 res.kind_left, res.w_left, res.c_star_left,

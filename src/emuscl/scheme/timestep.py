@@ -23,6 +23,7 @@ from numba import njit, prange
 
 from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, PHASE
+from .fracture import contact_band
 from .grid import (
     C_DM, C_E, C_U, C_V, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
     N_AVG_V_PLUS, N_CM, N_CP, N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP,
@@ -57,18 +58,35 @@ def average_node(node_f, node_i, i, dt):
 
 
 @njit(**INLINE)
-def closing_time(node_f, node_i, i, dt, eps):
-    """(5.12) at node i: inf unless an open vacuum there would close by more than eps/2
-    within dt; then the time at which its gap is eps/4."""
+def closing_time(node_f, node_i, i, dt, eps, band):
+    """(5.12) at node i: inf unless an open vacuum there would overlap by more than eps/2
+    at some time within dt; then the time at which its gap first reaches band/4 (or, for
+    a gap already below that, the time halfway from it to -eps/2). ``band`` is the gap
+    below which the node counts as closed (:func:`emuscl.scheme.fracture.contact_band`).
+
+    Within a step each border follows x(s) = x + s u* + s^2 (du/dt)*/2, the path whose
+    mean velocity over the step is (5.1d); the gap g(s) = gap - s a - s^2 b/2 with
+    a = u*_- - u*_+ and b = (du/dt)*_- - (du/dt)*_+ is a parabola, and its crossing of the
+    target is solved exactly. (Estimating it from the mean closing speed over the
+    candidate step lands short of the target when the borders accelerate towards each
+    other, and the next step chases the same gap again: steps shrinking geometrically.)"""
     if node_i[NI_VAC, i] == 0:
         return math.inf
     gap = node_f[N_XP, i] - node_f[N_XM, i]
-    u_minus = half_step_average(node_f[N_USM, i], node_f[N_UTM, i], dt)
-    u_plus = half_step_average(node_f[N_USP, i], node_f[N_UTP, i], dt)
-    closing = u_minus - u_plus
-    if closing > 0.0 and gap - closing * dt < -0.5 * eps:
-        return (gap + 0.25 * eps) / closing
-    return math.inf
+    a = node_f[N_USM, i] - node_f[N_USP, i]
+    b = node_f[N_UTM, i] - node_f[N_UTP, i]
+    lowest = gap - dt * (a + 0.5 * dt * b)
+    if b < 0.0 and 0.0 < -a / b < dt:  # the gap is smallest inside the step
+        lowest = gap + 0.5 * a * a / b
+    if not lowest < -0.5 * eps:
+        return math.inf
+    target = 0.25 * band if gap > 0.25 * band else 0.5 * (gap - 0.5 * eps)
+    excess = gap - target
+    disc = a * a + 2.0 * b * excess
+    if disc < 0.0:  # rounding only: the gap reaches -eps/2, so it reaches the target
+        disc = 0.0
+    root = a + math.sqrt(disc)
+    return 2.0 * excess / root if root > 0.0 else dt * 0.5
 
 
 def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
@@ -83,10 +101,11 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
         if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
         average_node(node_f, node_i, j, dt)
-        shorter = min(shorter, closing_time(node_f, node_i, j, dt, eps))
+        band = contact_band(params, cell_f, cell_i, node_i, j, eps)
+        shorter = min(shorter, closing_time(node_f, node_i, j, dt, eps, band))
         if j == n - 1:
             average_node(node_f, node_i, n, dt)
-            shorter = min(shorter, closing_time(node_f, node_i, n, dt, eps))
+            shorter = min(shorter, closing_time(node_f, node_i, n, dt, eps, eps))
         # node j + 1 may be averaged by another thread: recompute, do not read, its averages
         u_left = half_step_average(node_f[N_USP, j], node_f[N_UTP, j], dt)
         u_right = half_step_average(node_f[N_USM, j + 1], node_f[N_UTM, j + 1], dt)
