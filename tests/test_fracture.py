@@ -213,9 +213,9 @@ def test_explosion_mesh_refinement_keeps_onset_times():
 def test_narrow_open_vacuum_does_not_stall_the_step():
     """The explosion example with 80 extra frames (as `emuscl verify` runs it) ends.
 
-    Its extra frames shorten steps so that a cracked node's vacuum, kept open by the
-    Riemann problem while narrower than epsilon, sits at a gap of -epsilon/4 after a
-    closing step. The borders of such a vacuum move at their star velocities
+    A cracked node's vacuum, kept open by the Riemann problem while narrower than its
+    band, sits at a gap of eps/4 after a closing step. The borders of such a vacuum
+    move at their star velocities
     (:func:`emuscl.scheme.step.solve_interior_nodes`): with the GRP accelerations (4.6)
     they would close it within the CFL step, and (5.12) would cut every step to ~1e-17 s.
     """

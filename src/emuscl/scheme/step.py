@@ -5,8 +5,10 @@ The steps (i)-(vi) of the paper's summary:
 1. face states of every cell from its averages and slopes (5.2), on the cell's own
    p-V curve for solid and water ("V* and P* related by (2.5)");
 2. the node Riemann problems (3.14)-(3.19) with the node threshold p_v (2.11); a
-   vacuum opens where (3.2)/(5.3a) holds, an open vacuum narrower than epsilon is
-   treated as closed again (its slabs collide: the Riemann problem decides);
+   vacuum opens where (3.2)/(5.3a) holds, an open vacuum narrower than its band
+   (epsilon; at a crack that has opened before, its contact band
+   :func:`emuscl.scheme.fracture.contact_band`) is treated as closed again (its slabs
+   collide: the Riemann problem decides);
 3. the GRP time derivatives (4.4)-(4.7) (order 2 only), in the same loop over nodes;
 4. the time step (5.10)-(5.12), see :mod:`emuscl.scheme.timestep` (its last check leaves
    the time-averaged node values (5.1d,e) of the step);
@@ -134,8 +136,10 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     in node order (:func:`_gather_nodes`), so the outcome does not depend on the number
     of threads.
 
-    The borders of a vacuum narrower than ``eps`` that the Riemann problem keeps open
-    move at their star velocities: their accelerations (4.6) could close it within
+    A crack that has opened before opens again as a vacuum (an event) only once its
+    faces, separating at P* = 0, are further apart than its contact band. The borders of
+    a vacuum narrower than its band that the Riemann problem keeps open move at their
+    star velocities: their accelerations (4.6) could close it within
     the step against the solution at the node, and (5.12) would then cut the step to
     nothing. Returns (status, number of events, step bound)."""
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
