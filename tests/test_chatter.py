@@ -111,3 +111,16 @@ def test_a_frame_is_the_state_of_a_run_ending_there(variants):
     short = Simulation(replace(deck, t_end=t_frame, frames=())).run(None, progress=False)
     for name in ("x", "rho", "u", "p", "x_minus", "x_plus"):
         assert np.array_equal(ds[name].values[k], short[name].values[-1]), name
+
+
+def test_two_frames_within_one_chunk_are_both_exact():
+    """Frames 1 ns apart (within one step): each is bitwise the last state of a run ending
+    at its time."""
+    deck = example("explosion_steel_water_gas")
+    times = (2.0e-5, 2.0e-5 + 1e-9)
+    ds = Simulation(replace(deck, t_end=3.0e-5, frames=times)).run(None, progress=False)
+    for t_frame in times:
+        k = int(np.flatnonzero(ds.time.values == t_frame)[0])
+        short = Simulation(replace(deck, t_end=t_frame, frames=())).run(None, progress=False)
+        assert np.array_equal(ds["x_plus"].values[k], short["x_plus"].values[-1])
+        assert np.array_equal(ds["p"].values[k], short["p"].values[-1])

@@ -439,7 +439,8 @@ class Simulation:
         grid from the chunk's start (``before`` = (t, grid)) stepped to ``t_frame``, its
         last step cut to land there. The run itself never cuts a step for a frame, so
         its steps and results do not depend on which frames are written."""
-        t, grid = before
+        t, start = before
+        grid = start.copy()  # ``before`` may serve a second frame within the same chunk
         work = getattr(self, "_frame_workspace", None)
         if work is None:
             work = self._frame_workspace = Workspace(grid)
