@@ -5,8 +5,10 @@ The steps (i)-(vi) of the paper's summary:
 1. face states of every cell from its averages and slopes (5.2), on the cell's own
    p-V curve for solid and water ("V* and P* related by (2.5)");
 2. the node Riemann problems (3.14)-(3.19) with the node threshold p_v (2.11); a
-   vacuum opens where (3.2)/(5.3a) holds, an open vacuum narrower than epsilon is
-   treated as closed again (its slabs collide: the Riemann problem decides);
+   vacuum opens where (3.2)/(5.3a) holds, an open vacuum narrower than its band
+   (epsilon; at a crack that has opened before, its contact band
+   :func:`emuscl.scheme.fracture.contact_band`) is treated as closed again (its slabs
+   collide: the Riemann problem decides);
 3. the GRP time derivatives (4.4)-(4.7) (order 2 only), in the same loop over nodes;
 4. the time step (5.10)-(5.12), see :mod:`emuscl.scheme.timestep` (its last check leaves
    the time-averaged node values (5.1d,e) of the step);
@@ -36,7 +38,7 @@ from ..riemann.exact import MATERIAL_LEFT, MATERIAL_RIGHT, OK, solve_node
 from ..riemann.grp import border_velocity_derivative, node_time_derivatives
 from .boundary import free_surface, solve_boundary
 from .events import record_event
-from .fracture import damage_rate, has_fatigue, node_threshold, threshold_volume
+from .fracture import contact_band, damage_rate, has_fatigue, node_threshold, threshold_volume
 from .grid import (
     C_DM, C_P, C_SP, C_SU, C_SV, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER, CI_ROW,
     D_INDEX, D_WHAT, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR,
@@ -134,8 +136,10 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     in node order (:func:`_gather_nodes`), so the outcome does not depend on the number
     of threads.
 
-    The borders of a vacuum narrower than ``eps`` that the Riemann problem keeps open
-    move at their star velocities: their accelerations (4.6) could close it within
+    A crack that has opened before opens again as a vacuum (an event) only once its
+    faces, separating at P* = 0, are further apart than its contact band. The borders of
+    a vacuum narrower than its band that the Riemann problem keeps open move at their
+    star velocities: their accelerations (4.6) could close it within
     the step against the solution at the node, and (5.12) would then cut the step to
     nothing. Returns (status, number of events, step bound)."""
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
@@ -155,7 +159,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         if node_f[N_PV, i] != p_v:  # a read is cheaper than a write that changes nothing
             node_f[N_PV, i] = p_v
         gap = node_f[N_XP, i] - node_f[N_XM, i]
-        if node_i[NI_VAC, i] != 0 and gap > eps:
+        band = contact_band(params, cell_f, cell_i, node_i, i, eps)
+        if node_i[NI_VAC, i] != 0 and gap > band:
             status_l, u_l, v_l, c_l, w_l, row_grp_l = free_surface(params, row_l, vl, ul, pl,
                                                              MATERIAL_LEFT)
             status_r, u_r, v_r, c_r, w_r, row_grp_r = free_surface(params, row_r, vr, ur, pr,
@@ -201,7 +206,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         node_f[N_CP, i] = res.c_star_right
         node_i[NI_ITER, i] = res.iterations
         if res.vacuum != 0:
-            if node_i[NI_VAC, i] == 0:
+            # a crack's faces separating within its contact band stay a contact
+            if node_i[NI_VAC, i] == 0 and (band == eps or gap > band):
                 node_i[NI_VAC, i] = 1
                 tuler_butcher = node_i[NI_TB, i] == TB_CRACKED
                 node_i[NI_CAUSE, i] = CAUSE_TULER_BUTCHER if tuler_butcher else CAUSE_RIEMANN
@@ -222,7 +228,7 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         dp_dt = 0.0
         flat = (cell_f[C_SU, i - 1] == 0.0 and cell_f[C_SP, i - 1] == 0.0
                 and cell_f[C_SU, i] == 0.0 and cell_f[C_SP, i] == 0.0)  # (4.4) gives 0
-        # an open vacuum here is narrower than eps (see above)
+        # an open vacuum here is narrower than its band (see above)
         if order == 2 and res.vacuum == 0 and not flat:
             du_dt, dp_dt = node_time_derivatives(
                 res.row_left, cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
