@@ -206,20 +206,37 @@ def gas_energy(params, row, V, u, P):
 
 
 @njit(**JIT)
-def lagrangian_sound_speed(params, row, V, P):
-    """C = sqrt(-dP/dV) of a state on its own simple-tension/compression curve.
+def state_lagrangian_c2(a, G, V):
+    """C^2 = (a + 4/3 G)/V: the Lagrangian sound speed squared of a solid or water state
+    with hydrostatic tangent modulus ``a`` = -V dw/dV (G = 0 for water).
 
-    For a solid strictly inside the elastic range the elastic modulus applies; a state
-    on a yield line takes the elastic value (the speed of the wave leaving it either
-    way is bounded by it). Used for time steps and acoustic estimates.
+    The elastic modulus applies everywhere within the yield surface (2.4) and also on
+    the yield lines. A state on the tension yield line (tau_s = -Y/2, delta_1 = 0 in
+    (2.5b)) has two one-sided slopes on its curve (2.5a): further tension follows the
+    plastic branch (C_p^2 = a/V), any unloading (compression) the elastic one. The state
+    is not moving along either branch yet, so the speed that bounds what can leave it
+    within a step -- (5.10) at a quiet node, the acoustic start of the star-pressure
+    iteration, a side without a wave in (4.4) -- is the larger one, the elastic speed,
+    exactly as on the compression yield line, where compression is plastic and
+    unloading elastic. A rarefaction that does leave a state on the tension yield line is
+    purely plastic and is described by its own fan speeds
+    (:func:`emuscl.riemann.wavecurves.side_waves`).
+    """
+    return (a + (4.0 / 3.0) * G) / V
+
+
+@njit(**JIT)
+def lagrangian_sound_speed(params, row, V, P):
+    """C = sqrt(-dP/dV) of a state on its own simple-tension/compression curve: the gas's
+    sqrt(gamma P / V), or :func:`state_lagrangian_c2` of a solid or water state (the
+    elastic speed, on a yield line too). The Riemann solver's side summary uses the same
+    kernel. Used for time steps and acoustic estimates.
     """
     phase = int(params[row, PHASE])
     if phase == GAS:
         return math.sqrt(max(params[row, GAMMA] * P / V, 0.0))
-    a = tangent_modulus(params, row, V)
-    if phase == SOLID:
-        a += (4.0 / 3.0) * params[row, SHEAR_G]
-    return math.sqrt(a / V)
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    return math.sqrt(state_lagrangian_c2(m * (v_a / V) ** beta, G, V))
 
 
 @njit(**JIT)

@@ -5,8 +5,10 @@ both use (DESIGN.md, "State by phase").
   ``tau = 3/4 (p - w(V))`` (2.3a) must satisfy ``|tau| <= Y/2`` (2.3c); up to
   :data:`YIELD_MARGIN` of ``Y/2`` beyond, the state is put on the yield line keeping
   ``p`` (rho adjusted, with a warning text).
-* water: ``u`` and one of ``p`` (rho from the Tait curve (2.7)) or ``rho`` (p from it),
-  at or above the cavitation threshold ``p_v``.
+* water: ``u`` and ``p`` (rho from the Tait curve (2.7)) or ``rho`` (p from it), at or
+  above the cavitation threshold ``p_v``. Both ``rho`` and ``p`` may be given when they
+  agree with the Tait curve to :data:`WATER_AGREEMENT` (relative, in rho); ``p`` is kept
+  and rho follows from it (a relative 1e-6 in rho is about 2 kPa in p).
 * gas: ``rho, u, p`` with ``p > 0`` (a gas at p = 0 is vacuum).
 
 :func:`resolve_state` raises :class:`StateError` (a ``ValueError``) with a message that
@@ -20,12 +22,17 @@ from dataclasses import dataclass
 
 from . import materials as mats
 
-__all__ = ["YIELD_MARGIN", "MissingStateKey", "ResolvedState", "StateError", "resolve_state"]
+__all__ = ["WATER_AGREEMENT", "YIELD_MARGIN", "MissingStateKey", "ResolvedState", "StateError",
+           "resolve_state"]
 
 #: Relative margin beyond |tau| = Y/2 within which a solid state is put on the yield line.
 YIELD_MARGIN = 1.0e-3
 #: The margin for a solid without strength (Y = 0), relative to max(|p|, m).
 YIELD_MARGIN_NO_STRENGTH = 1.0e-9
+
+#: Relative tolerance |rho V(p) - 1| within which a water state's rho and p agree with
+#: the Tait equation (2.7), so that both may be given.
+WATER_AGREEMENT = 1.0e-6
 
 #: What a state of each phase gives, as the messages say it.
 STATE_KEYS = {"solid": "rho, u, p", "gas": "rho, u, p", "water": "u and p, or u and rho"}
@@ -138,9 +145,6 @@ def resolve_state(material: mats.Material, rho: float | None, u: float | None,
         return ResolvedState(float(rho), 1.0 / float(rho), float(u), float(p), note)
     if "u" not in given:
         raise MissingStateKey("u", model)
-    if "rho" in given and "p" in given:
-        raise StateError("give either p or rho for water, not both (the other follows from "
-                         "the Tait equation)")
     if "rho" not in given and "p" not in given:
         raise StateError("a water state needs p or rho besides u")
     eos = _eos()
@@ -151,6 +155,11 @@ def resolve_state(material: mats.Material, rho: float | None, u: float | None,
             raise StateError(f"p = {_fmt(p)} Pa{detail} is below the lowest Tait pressure "
                              f"p_a (1 - k) = {_fmt(p_min)} Pa", "p")
         V = float(eos.water_volume(params, 0, p))
+        if "rho" in given and not abs(rho * V - 1.0) <= WATER_AGREEMENT:
+            raise StateError(f"rho = {_fmt(rho)} kg/m^3 and p = {_fmt(p)} Pa{detail} disagree "
+                             f"with the Tait equation (rho(p) = {1.0 / V:.8g} kg/m^3, "
+                             f"{abs(rho * V - 1.0):.2g} relative, more than "
+                             f"{WATER_AGREEMENT:g}); give one, or both in agreement")
         rho = 1.0 / V
     else:
         V = 1.0 / rho

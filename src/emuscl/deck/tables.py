@@ -104,9 +104,6 @@ def resolve_table_profile(prof: TableProfileModel, material: mats.Material, coor
     if "rho" in col and not np.all(col["rho"] > 0):
         row = int(np.argmax(~(col["rho"] > 0))) + 1
         raise fail(src, fwhere, f"'{file}': rho must be > 0 (data row {row})")
-    if material.model == "water" and "rho" in col and "p" in col:
-        raise fail(src, fwhere, f"'{file}': give a p or a rho column for water, not both "
-                   "(the other follows from the Tait equation)")
     n = coords.size
     rho_out, u_out, p_out = np.empty(n), np.empty(n), np.empty(n)
     notes = []

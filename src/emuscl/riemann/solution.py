@@ -32,9 +32,6 @@ from ..states import StateError, resolve_state
 
 __all__ = ["RiemannSolution", "solve", "WAVE_KINDS", "default_threshold"]
 
-#: Relative tolerance of rho p-consistency for a water state that gives both (2.7).
-WATER_AGREEMENT = 1.0e-6
-
 #: The wave kinds of DESIGN.md, in the order of the pattern codes of wavecurves.py.
 WAVE_KINDS = ("shock", "rarefaction", "elastic_shock", "plastic_shock", "elastoplastic_shock",
               "elastic_rarefaction", "plastic_rarefaction")
@@ -320,23 +317,19 @@ def _side_input(which: str, side) -> tuple[Any, dict | None]:
 def _state_of(which: str, material, state: dict) -> tuple[float, float, float]:
     """(V, u, P) of one side's state by phase (:func:`emuscl.states.resolve_state`).
 
-    Water may give both rho and p when they agree with the Tait equation (2.7) (the
-    states of :func:`emuscl.problem.riemann_layers` hold all three): p is used.
+    Water may give both rho and p when they agree with the Tait equation (2.7) to
+    :data:`emuscl.states.WATER_AGREEMENT` (the states of
+    :func:`emuscl.problem.riemann_layers` hold all three): p is used.
     """
     values = {key: _finite(f"{which}: {key}", state[key]) for key in ("rho", "u", "p")
               if key in state}
     if "rho" in values and not values["rho"] > 0.0:
         raise ValueError(f"{which}: rho must be > 0 (got {values['rho']:g})")
-    both = material.model == "water" and "rho" in values and "p" in values
     try:
-        resolved = resolve_state(material, None if both else values.get("rho"),
-                                 values.get("u"), values.get("p"), vacuum="None")
+        resolved = resolve_state(material, values.get("rho"), values.get("u"),
+                                 values.get("p"), vacuum="None")
     except StateError as exc:
         raise ValueError(f"{which}: {exc}") from None
-    if both and not abs(values["rho"] * resolved.V - 1.0) <= WATER_AGREEMENT:
-        raise ValueError(f"{which}: rho = {values['rho']:g} and p = {values['p']:g} disagree "
-                         f"with the Tait equation (rho(p) = {resolved.rho:.8g} kg/m^3); "
-                         "give one")
     if resolved.note:
         warnings.warn(f"{which}: {resolved.note}", InputWarning, stacklevel=3)
     return resolved.V, resolved.u, resolved.p

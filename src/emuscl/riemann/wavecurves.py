@@ -34,6 +34,7 @@ from ..eos import (
     curve_delta,
     curve_dp,
     curve_lagrangian_c2,
+    state_lagrangian_c2,
     yield_deltas,
 )
 from ..jit import INLINE, JIT
@@ -76,13 +77,13 @@ def _condensed_side(params, row, V, P):
     d1, d2 = yield_deltas(params, row, tau)
     p1 = P + curve_dp(a_s, beta, G, d1, d2, d1)
     p2 = P + curve_dp(a_s, beta, G, d1, d2, d2)
-    elastic_c2 = (a_s + (4.0 / 3.0) * G) / V
+    elastic_c2 = state_lagrangian_c2(a_s, G, V)
     if d2 > 1e-12:
         w2 = math.sqrt((p2 - P) / (-V * math.expm1(-d2)))
     else:
         w2 = math.sqrt(elastic_c2)
     p3 = math.nan if phase == SOLID else p2
-    c_s = math.sqrt(elastic_c2) if d1 < 0.0 or phase != SOLID else math.sqrt(a_s / V)
+    c_s = math.sqrt(elastic_c2)  # on a yield line too (state_lagrangian_c2)
     return (float(phase), V, P, c_s, a_s, beta, G, d1, d2, p1, p2, w2, p3, 0.0)
 
 
