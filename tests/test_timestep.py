@@ -17,7 +17,7 @@ from emuscl.scheme.grid import (
     N_CM, N_CP, N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM, N_WP,
     N_XM, N_XP, NI_VAC, build_grid,
 )
-from emuscl.scheme.timestep import MAX_REDUCTIONS, cfl_bound, choose_time_step
+from emuscl.scheme.timestep import MAX_REDUCTIONS, cfl_bound, choose_time_step, closing_time
 
 CFL = 0.8
 EPS = 1e-3
@@ -108,7 +108,7 @@ def test_5_11_a_gas_cell_keeps_a_positive_internal_energy():
 
 def test_5_12_a_closing_vacuum_sets_the_step_to_its_closing_time():
     """An open vacuum of width 0.1 m at node 2 closing at 2 m/s would close by more than
-    eps/2 within (5.10)'s step: the step becomes the time at which its gap is eps/4."""
+    eps/2 within (5.10)'s step: the step becomes the time at which its gap is -eps/4."""
     grid = air_cells()
     g = grid.node_f
     grid.node_i[NI_VAC, 2] = 1
@@ -119,6 +119,26 @@ def test_5_12_a_closing_vacuum_sets_the_step_to_its_closing_time():
     dt = step(grid)
     assert dt == (gap + 0.25 * EPS) / 2.0
     assert gap - 2.0 * dt == pytest.approx(-0.25 * EPS, rel=1e-9)
+
+
+def test_closing_time_docstring_names_the_gap_the_code_leaves():
+    """The step ends with the faces overlapping by eps/4 (test above); with node
+    accelerations the averaged closing speed changes with the shorter step, and the gap
+    ends above -eps/2 (admissible), here still open as the faces accelerate."""
+    doc = closing_time.py_func.__doc__
+    assert "-eps/4" in doc and "gap is eps/4" not in doc
+    grid = air_cells()
+    g = grid.node_f
+    grid.node_i[NI_VAC, 2] = 1
+    g[N_XP, 2] = g[N_XM, 2] + 0.1
+    g[N_PS, 2] = 0.0
+    g[N_USM, 2], g[N_USP, 2] = 1.0, -1.0
+    g[N_UTM, 2], g[N_UTP, 2] = 3.0, -3.0
+    gap = g[N_XP, 2] - g[N_XM, 2]
+    dt = step(grid)
+    closing = 2.0 * (1.0 + 0.5 * 3.0 * dt)  # u_- - u_+ averaged over the step (5.1d)
+    assert dt == pytest.approx((gap + 0.25 * EPS) / (2.0 * (1.0 + 0.5 * 3.0 * CFL / 2.0)))
+    assert gap - closing * dt > -0.25 * EPS
 
 
 def test_a_vacuum_closing_by_less_than_half_epsilon_keeps_the_step():

@@ -3,9 +3,10 @@
 (5.10) no wave from one end of a slab meets one from the other end within the step:
 ``dt <= CFL dm / (2 max(W_left_end, W_right_end))``. (5.11) and (5.12) are enforced
 exactly, not estimated: with the time-averaged node velocities (which themselves depend
-on dt through (5.1d)) every slab must keep a positive width and every open vacuum a
-non-negative gap; the step is shortened until both hold. A vacuum that would close
-within the step sets the step to its closing time (5.12). A gas cell must also keep a
+on dt through (5.1d)) every slab must keep a positive width and every open vacuum a gap
+above -eps/2 (an overlap below half the vacuum tolerance); the step is shortened until
+both hold. A vacuum that would close by more within the step sets the step to the time
+at which its faces overlap by eps/4 (:func:`closing_time`). A gas cell must also keep a
 positive internal energy.
 
 The node loop takes the minimum of (5.10) over its slab ends as it solves
@@ -59,7 +60,16 @@ def average_node(node_f, node_i, i, dt):
 @njit(**INLINE)
 def closing_time(node_f, node_i, i, dt, eps):
     """(5.12) at node i: inf unless an open vacuum there would close by more than eps/2
-    within dt; then the time at which its gap is eps/4."""
+    within dt (its gap at the end below -eps/2); then the time at which its gap is
+    -eps/4 when the faces keep the closing speed averaged over dt (5.1d).
+
+    The target is an overlap of eps/4, inside the overlap of eps/2 that (5.12) admits:
+    the faces have met at the end of the step, and the next step solves the node as
+    touching (|gap| <= eps) and lets its Riemann problem close it; a target at or above
+    zero would end the step just short of contact. Without node accelerations the
+    gap ends at -eps/4 exactly. With them the averaged speed changes with the shorter
+    step, which :func:`choose_time_step` checks again: the gap then ends above -eps/2,
+    and above -eps/4 (possibly still open) when the faces accelerate towards each other."""
     if node_i[NI_VAC, i] == 0:
         return math.inf
     gap = node_f[N_XP, i] - node_f[N_XM, i]
