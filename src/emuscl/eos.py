@@ -279,9 +279,12 @@ def specific_internal_energy(params, row, V, P, tau, u, E):
     """e (J/kg) for output: gas from E; solid/water the elastic potential of the curve.
 
     For solid and water only the first two equations of (2.1) are used (Section 2.1);
-    e is then the work -int P dV from the reference state along the hydrostatic curve
-    w(V) (Murnaghan/Tait potential), which is what the Lagrangian scheme conserves
-    for these phases up to plastic dissipation.
+    e is then the work -int_{V_a}^{V} w dV from the ambient state along the hydrostatic
+    curve w(V) (Murnaghan/Tait potential, p_a included: de = -w dV), which is what the
+    Lagrangian scheme conserves for these phases up to plastic dissipation. It is zero
+    at V_a and negative under small expansions, where -p_a (V - V_a) outweighs the
+    elastic term (docs/output.md, "What e holds"); e + p_a (V - V_a) >= 0 is the strain
+    energy relative to the ambient state.
     """
     phase = int(params[row, PHASE])
     if phase == GAS:
