@@ -33,8 +33,8 @@ def test_e_is_the_work_of_the_hydrostatic_pressure_including_p_a(name):
     assert e(va) == 0.0
     for strain in (-1e-3, -1e-5, 1e-6, 1e-4):
         V = va * (1.0 + strain)
-        h = 1e-3 * abs(V - va)
-        assert (e(V + h) - e(V - h)) / (2 * h) == pytest.approx(-_w(mat, V), rel=1e-3)
+        h = 0.1 * abs(V - va)
+        assert (e(V + h) - e(V - h)) / (2 * h) == pytest.approx(-_w(mat, V), rel=1e-4)
         assert e(V) + mat.p_a * (V - va) >= 0.0
     V_zero = float(eos.water_volume(params, 0, 0.0))  # expanded to p = 0
     assert V_zero > va and e(V_zero) < 0.0
