@@ -133,6 +133,46 @@ def convergence_figure(panels, directory: Path, name: str, title: str, ylabel: s
     return _save_figure(fig, directory, name)
 
 
+def error_regions_figure(convergence, lines, directory: Path, name: str, title: str,
+                         xlabel: str, ylabel: str) -> str:
+    """Two panels: left, log-log L1(ρ) against N of the regions of a Riemann problem
+    (``convergence``: label -> (n_cells, errors, order, line style)) with a reference
+    slope N^-1; right, relative errors along the cells (``lines``: label -> (x, y)).
+    The verification report's region studies (:mod:`emuscl.verify.regions`)."""
+    with plot_style() as plt:
+        fig, (left, right) = plt.subplots(1, 2, figsize=(PROFILE_WIDTH, 2.6),
+                                          layout="constrained")
+        colors = {1: "0.45", 2: "black"}
+        markers = {1: "s", 2: "o"}
+        top, ns = 0.0, None
+        for label, (n_cells, errors, order, style) in convergence.items():
+            ns = np.asarray(n_cells, dtype=float)
+            left.loglog(ns, errors, color=colors[order], ls=style, marker=markers[order],
+                        ms=3.5, lw=1.1, mfc="white" if order == 1 else colors[order],
+                        label=label)
+            top = max(top, max(errors))
+        reference = top * (ns / ns[0]) ** -1.0
+        left.loglog(ns, reference, color="0.7", lw=0.8, ls="--")
+        left.annotate("N^-1", (ns[-1], reference[-1]), fontsize=6.5, color="0.45",
+                      xytext=(2, 0), textcoords="offset points", va="center")
+        left.set_xticks(ns, [str(int(v)) for v in ns])
+        left.xaxis.set_minor_locator(plt.NullLocator())
+        left.set_xlabel("N (cells)", fontsize=8)
+        left.set_ylabel("L1(ρ) (kg/m²)", fontsize=8)
+        left.legend(loc="best", fontsize=6)
+        shades = np.linspace(0.75, 0.0, len(lines))
+        for (label, (x, y)), shade in zip(lines.items(), shades):
+            right.plot(x, y, color=str(shade), lw=1.0, marker=".", ms=3, label=label)
+        right.axhline(0.0, color="0.6", lw=0.6)
+        right.set_xlabel(xlabel, fontsize=8)
+        right.set_ylabel(ylabel, fontsize=8)
+        right.legend(fontsize=6)
+        for ax in (left, right):
+            ax.tick_params(labelsize=7)
+        fig.suptitle(title, fontsize=9)
+    return _save_figure(fig, directory, name)
+
+
 def profiles_figure(ds, time: float, directory: Path, name: str, title: str,
                     x_range=None) -> str:
     """Profiles of ``ds`` at the frame nearest ``time``; ``x_range`` = (lo, hi) in m cuts

@@ -50,6 +50,8 @@ class RiemannCase:
     #: problem gets all three figures in the full report.
     paper: tuple = ()
     note: str = ""  # what to look at in this problem (Markdown)
+    #: The region study of :mod:`emuscl.verify.regions` ("near_vacuum", "shocks" or "").
+    regions: str = ""
 
 
 _TORO = "Toro (2009), Table 4.2"
@@ -72,7 +74,10 @@ RIEMANN_CASES: tuple[RiemannCase, ...] = (
                 "two strong rarefactions, near-vacuum centre",
                 published=(0.00189, 0.0, 5e-6, 5e-6, _TORO),
                 note="The density at the centre is 0.0219, 2 % of the initial one; the "
-                     "largest errors sit in the cells next to the contact there."),
+                     "largest errors sit in the cells next to the contact there. Why the "
+                     "order-2 L1(ρ) order drops on the finest meshes: see 'Where the error "
+                     "sits' below.",
+                regions="near_vacuum"),
     RiemannCase("toro_3", "verification/toro_3.toml", "Toro 3", "gas | gas",
                 "rarefaction, contact, strong shock",
                 published=(460.894, 19.5975, 5e-4, 5e-5, _TORO),
@@ -89,7 +94,9 @@ RIEMANN_CASES: tuple[RiemannCase, ...] = (
                 published=(1691.64, 8.68975, 5e-3, 5e-6, _TORO),
                 note="The right shock has a pressure ratio of 37: compare the order-2 "
                      "density behind it with the exact plateau (31.04 kg/m³) in the figure, "
-                     "and the order-2 L1(ρ) orders on the finest meshes."),
+                     "and the order-2 L1(ρ) orders on the finest meshes; 'Where the error "
+                     "sits' below says why they drop.",
+                regions="shocks"),
     RiemannCase("gas_vacuum", "verification/gas_vacuum.toml", "Gas vacuum", "gas | gas",
                 "two rarefactions into a vacuum",
                 note="The exact solution has a vacuum between x = 0.5 ∓ 0.258 t, with "

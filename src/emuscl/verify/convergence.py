@@ -14,6 +14,7 @@ import numpy as np
 from .cases import RiemannCase, case_title, load_quietly
 from .checks import Figure, Section, check, format_value, markdown_table
 from .norms import observed_orders, riemann_errors, smooth_errors
+from .regions import region_study
 
 #: Refinement of the paper problems' extra order-2 figure (the paper's Fig. 6: 3x the cells).
 PAPER_FINE_REFINE = 3
@@ -125,6 +126,8 @@ def riemann_study(case: RiemannCase, refines, examples: Path, directory: Path | 
                                       f"{case.label}: order 2, N = {r['n_cells']} "
                                       f"(the paper's {case.paper[2]})"))
     _riemann_body(sec)
+    if case.regions:
+        region_study(sec, runs, refines, directory, figures)
     return sec
 
 

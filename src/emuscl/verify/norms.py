@@ -32,7 +32,7 @@ def riemann_errors(problem, order: int | None = None, refine: int = 1, *,
     positions ``x_minus``, ``x_plus``, ``x_minus_exact``, ``x_plus_exact`` and the
     largest cell width next to them, plus the dataset under ``ds``; ``final`` holds the
     last state's cell arrays ``x, rho, u, p`` and ``open_vacuums`` the number of open
-    vacuum nodes at the end.
+    vacuum nodes at the end; ``dx`` and ``dm`` the cells' widths (m) and masses (kg/m^2).
 
     ``dataset=False`` skips the output file: the steps are taken by
     :func:`emuscl.scheme.driver.advance_to` directly (the same kernels and time-step sequence
@@ -67,7 +67,7 @@ def riemann_errors(problem, order: int | None = None, refine: int = 1, *,
     dx = x_minus[1:] - x_plus[:-1]
     result = dict(n_cells=int(problem.total_cells), t=t, vacuum=bool(exact.vacuum), ds=ds,
                   exact=exact, steps=sim.steps, final=final, reference=ref,
-                  open_vacuums=open_vacuums)
+                  open_vacuums=open_vacuums, dx=dx, dm=np.diff(mu_edges))
     for name in ("rho", "u", "p"):
         result[f"L1_{name}"] = float(np.sum(np.abs(final[name] - ref[name]) * dx))
     if exact.vacuum:
