@@ -323,7 +323,8 @@ class TableProfileModel(_Model):
     file: str = _f(
         description=(
             "CSV relative to the deck; header: x or r (m), then rho, u, p (water: u and "
-            "one of p, rho); the table must cover the layer's extent"
+            "p or rho, or all three when rho and p agree with the Tait equation to 1e-6 "
+            "relative in rho); the table must cover the layer's extent"
         )
     )
 

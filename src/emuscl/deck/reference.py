@@ -136,7 +136,9 @@ _REFERENCE_SECTIONS: list[tuple[str, type[BaseModel], str]] = [
     ("`layers.state`", StateModel,
      "Solid: `rho, u, p`, with the shear `tau = 3/4 (p - w(V))` within `|tau| <= Y/2` (a "
      "state up to 0.1 % of `Y/2` beyond is put on the yield line keeping `p`, with a "
-     "warning). Water: `u, p` (rho from the Tait equation) or `rho, u`. Gas: `rho, u, p`."),
+     "warning). Water: `u, p` (rho from the Tait equation) or `rho, u`, or all three when "
+     "rho and p agree with the Tait equation to 1e-6 relative in rho (p is kept). Gas: "
+     "`rho, u, p`."),
     ("`layers.profile` with `kind = \"uniform\"`", UniformProfileModel, ""),
     ("`layers.profile` with `kind = \"cj_taylor_wave\"`", CJTaylorProfileModel, ""),
     ("`layers.profile` with `kind = \"table\"`", TableProfileModel, ""),
