@@ -277,8 +277,11 @@ def test_water_states(tmp_path):
     assert state.rho > 1000.0
     by_rho = parse(text.replace("rho = 1.2, u = 0.0, p = 1.0e5", "rho = 1000.0, u = 0.0"), tmp_path)
     assert by_rho.layers[0].state.p == pytest.approx(water.p_a, rel=1e-9)
-    expect_error(text.replace("rho = 1.2, ", "rho = 1000.0, "), tmp_path, "layers[0].state",
-                 "either p or rho")
+    # both, in agreement with (2.7) to WATER_AGREEMENT (6e-7 here): accepted, p kept
+    both = parse(text.replace("rho = 1.2, ", "rho = 1000.0, "), tmp_path).layers[0].state
+    assert both.p == 1.0e5 and both.rho == pytest.approx(1000.0, rel=1e-6)
+    expect_error(text.replace("rho = 1.2, u = 0.0, p = 1.0e5", "rho = 1000.0, u = 0.0, p = 1.0e7"),
+                 tmp_path, "layers[0].state", "disagree with the Tait equation")
     expect_error(text.replace("rho = 1.2, u = 0.0, ", ""), tmp_path, "layers[0].state.u")
 
 
