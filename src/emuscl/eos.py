@@ -216,7 +216,8 @@ def state_lagrangian_c2(a, G, V):
     plastic branch (C_p^2 = a/V), any unloading (compression) the elastic one. The state
     is not moving along either branch yet, so the speed that bounds what can leave it
     within a step -- (5.10) at a quiet node, the acoustic start of the star-pressure
-    iteration, a side without a wave in (4.4) -- is the larger one, the elastic speed,
+    iteration, a side without a wave in (4.4) (where a falling star pressure would
+    continue plastically: docs/theory.md) -- is the larger one, the elastic speed,
     exactly as on the compression yield line, where compression is plastic and
     unloading elastic. A rarefaction that does leave a state on the tension yield line is
     purely plastic and is described by its own fan speeds
