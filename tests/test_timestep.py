@@ -108,7 +108,7 @@ def test_5_11_a_gas_cell_keeps_a_positive_internal_energy():
 
 def test_5_12_a_closing_vacuum_sets_the_step_to_its_closing_time():
     """An open vacuum of width 0.1 m at node 2 closing at 2 m/s would close by more than
-    eps/2 within (5.10)'s step: the step becomes the time at which its gap is eps/4."""
+    eps/2 within (5.10)'s step: the step becomes the time at which its gap is -eps/4."""
     grid = air_cells()
     g = grid.node_f
     grid.node_i[NI_VAC, 2] = 1

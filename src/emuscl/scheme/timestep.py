@@ -3,9 +3,10 @@
 (5.10) no wave from one end of a slab meets one from the other end within the step:
 ``dt <= CFL dm / (2 max(W_left_end, W_right_end))``. (5.11) and (5.12) are enforced
 exactly, not estimated: with the time-averaged node velocities (which themselves depend
-on dt through (5.1d)) every slab must keep a positive width and every open vacuum a
-non-negative gap; the step is shortened until both hold. A vacuum that would close
-within the step sets the step to its closing time (5.12). A gas cell must also keep a
+on dt through (5.1d)) every slab must keep a positive width and every open vacuum a gap
+above -eps/2 (an overlap below half the vacuum tolerance); the step is shortened until
+both hold. A vacuum that would close by more within the step sets the step to the time
+at which its faces overlap by eps/4 (:func:`closing_time`). A gas cell must also keep a
 positive internal energy.
 
 The node loop takes the minimum of (5.10) over its slab ends as it solves
