@@ -122,8 +122,9 @@ def test_problem_I_vacuum_borders():
     for refine in (1, 3):
         r = riemann_errors(paper_problem("riemann_I"), order=2, refine=refine)
         assert r["vacuum"]
-        assert abs(r["x_minus"] - r["x_minus_exact"]) <= 2 * r["dx_border"]
-        assert abs(r["x_plus"] - r["x_plus_exact"]) <= 2 * r["dx_border"]
+        tolerance = 0.05 * (r["x_plus_exact"] - r["x_minus_exact"])  # metres, not cells
+        assert abs(r["x_minus"] - r["x_minus_exact"]) <= tolerance
+        assert abs(r["x_plus"] - r["x_plus_exact"]) <= tolerance
         ds = r["ds"]
         assert int(ds.vacuum[-1].sum()) == 1
 

@@ -15,6 +15,10 @@ from .cases import RiemannCase, case_title, load_quietly
 from .checks import Figure, Section, check, format_value, markdown_table
 from .norms import observed_orders, riemann_errors, smooth_errors
 
+#: Largest error of a computed vacuum border at the finest N, as a fraction of the exact
+#: gap (compared in metres: a tolerance in cell widths grows with a stretched border cell).
+VACUUM_BORDER_TOLERANCE = 0.05
+
 #: Refinement of the paper problems' extra order-2 figure (the paper's Fig. 6: 3x the cells).
 PAPER_FINE_REFINE = 3
 
@@ -92,15 +96,27 @@ def riemann_study(case: RiemannCase, refines, examples: Path, directory: Path | 
         sec.add(check(name, "the vacuum is open at t_end (order 2, every N)", min(opened), ">=", 1,
                       expectation="one open vacuum node at every N, as in the exact solution",
                       measured="open vacuum nodes: " + ", ".join(str(v) for v in opened)))
-        dev = []
+        dev, gap_err = [], []
         for k in refines:
             r = runs[2, k]
             dev.append(max(abs(r["x_minus"] - r["x_minus_exact"]),
-                           abs(r["x_plus"] - r["x_plus_exact"])) / r["dx_border"])
+                           abs(r["x_plus"] - r["x_plus_exact"])))
+            gap_exact = r["x_plus_exact"] - r["x_minus_exact"]
+            gap_err.append(abs((r["x_plus"] - r["x_minus"]) - gap_exact) / gap_exact)
         sec.data["vacuum_dev"] = dev
-        sec.add(check(name, "vacuum borders (order 2, every N)", max(dev), "<=", 2.0,
-                      unit="cells", expectation="computed borders within 2 cell widths of the "
-                      "exact x0 + u*_left t and x0 + u*_right t"))
+        sec.data["vacuum_gap_error"] = gap_err
+        fine = runs[2, refines[-1]]
+        tolerance = VACUUM_BORDER_TOLERANCE * (fine["x_plus_exact"] - fine["x_minus_exact"])
+        sec.add(check(name, f"vacuum borders (order 2, N = {ns[-1]})", dev[-1], "<=", tolerance,
+                      unit="m", expectation="both computed borders within "
+                      f"{100 * VACUUM_BORDER_TOLERANCE:g} % of the exact gap of the exact "
+                      "x0 + u*_left t and x0 + u*_right t",
+                      measured=f"{dev[-1]:.3g} m (every N: "
+                      + ", ".join(f"{v:.3g}" for v in dev) + ")"))
+        falls = min(gap_err[i] - gap_err[i + 1] for i in range(len(gap_err) - 1))
+        sec.add(check(name, "vacuum gap error falls at every refinement (order 2)", falls, ">",
+                      0.0, expectation="|gap - exact gap| / exact gap smaller at every finer N",
+                      measured="relative gap errors " + ", ".join(f"{v:.3f}" for v in gap_err)))
     # figures
     if figures and directory is not None:
         base = refines[0]
@@ -188,8 +204,10 @@ def _riemann_body(sec: Section) -> None:
              f"{100 * d['p_overshoot']:.2f} % of the pressure jump; density excursion beyond "
              f"the exact range {100 * d['rho_excursion']:.1f} % of the density range.")
     if "vacuum_dev" in d:
-        extra += (" Vacuum border error (order 2) in cell widths: "
-                  + ", ".join(f"{v:.2f}" for v in d["vacuum_dev"]) + ".")
+        extra += (" Vacuum border error (order 2), m: "
+                  + ", ".join(f"{v:.3g}" for v in d["vacuum_dev"])
+                  + "; relative error of the gap: "
+                  + ", ".join(f"{v:.3f}" for v in d["vacuum_gap_error"]) + ".")
     lines.append(extra)
 
 
