@@ -206,6 +206,12 @@ def gas_energy(params, row, V, u, P):
 
 
 @njit(**JIT)
+def gas_isentropic_pressure(params, row, V_old, P_old, V_new):
+    """P on the isentrope through (V_old, P_old) at V_new: P V^gamma constant (3.19b)."""
+    return P_old * (V_old / V_new) ** params[row, GAMMA]
+
+
+@njit(**JIT)
 def lagrangian_sound_speed(params, row, V, P):
     """C = sqrt(-dP/dV) of a state on its own simple-tension/compression curve.
 

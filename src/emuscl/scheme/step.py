@@ -36,6 +36,7 @@ from ..riemann.exact import MATERIAL_LEFT, MATERIAL_RIGHT, OK, solve_node
 from ..riemann.grp import border_velocity_derivative, node_time_derivatives
 from .boundary import free_surface, solve_boundary
 from .events import record_event
+from .gasborder import gas_border_faces
 from .fracture import damage_rate, has_fatigue, node_threshold, threshold_volume
 from .grid import (
     C_DM, C_P, C_SP, C_SU, C_SV, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER, CI_ROW,
@@ -382,6 +383,7 @@ def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
     """:func:`advance` with the face states of the step's start already in ``faces``; a
     step that succeeds leaves the next step's there (the last pass builds them), so a
     run of steps reconstructs only once (:func:`emuscl.scheme.run.advance_many`)."""
+    gas_border_faces(params, cell_f, cell_i, node_f, node_i, faces, bc_kind)
     solve_nodes = pick_loop(threads, solve_interior_nodes, solve_interior_nodes_parallel)
     status, n_events, dt_nodes = solve_nodes(
         params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl, dt_max, events, diag)

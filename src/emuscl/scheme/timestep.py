@@ -28,7 +28,9 @@ from .grid import (
     N_AVG_V_PLUS, N_CM, N_CP, N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP,
     N_WM, N_WP, N_XM, N_XP, NI_VAC,
 )
-from .update import half_step_average, updated_energy, updated_velocity, updated_volume
+from .update import (
+    half_step_average, is_free_gas_border, updated_energy, updated_velocity, updated_volume,
+)
 
 MAX_REDUCTIONS = 60
 
@@ -99,7 +101,8 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
             p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
             u_new = updated_velocity(cell_f[C_U, j], lam, p_left, p_right)
             E_new = updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right)
-            if not E_new - 0.5 * u_new * u_new > 0.0:
+            isentropic = is_free_gas_border(params, cell_i[CI_ROW, j], p_left, p_right)
+            if not isentropic and not E_new - 0.5 * u_new * u_new > 0.0:
                 bad += 1
     if bad > 0:
         return -1.0

@@ -11,8 +11,9 @@ import math
 
 from numba import njit, prange
 
-from ..eos import cell_pressure
+from ..eos import cell_pressure, gas_energy, gas_isentropic_pressure
 from ..jit import INLINE, JIT, loop_kernels
+from ..materials import GAS, PHASE
 from .grid import (
     C_DM, C_E, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, FAILED_CELL, N_AVG_P,
     N_AVG_U_MINUS, N_AVG_U_PLUS, STEP_NONFINITE, STEP_OK,
@@ -43,10 +44,22 @@ def updated_energy(E, lam, u_left, u_right, p_left, p_right):
     return E - lam * (u_right * p_right - u_left * p_left)
 
 
+@njit(**INLINE)
+def is_free_gas_border(params, row, p_left, p_right):
+    """True for a gas cell with a free border: <P> = 0 at one of its nodes (a vacuum's
+    border (3.15), a vacuum boundary or a wall the gas has left). Such a cell is updated
+    on its isentrope (:func:`_update_cells`)."""
+    return int(params[row, PHASE]) == GAS and (p_left == 0.0 or p_right == 0.0)
+
+
 def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
     """Conservative update (5.1) and cell pressures (5.4)-(5.6); the nodes move (5.7) in
     the next pass (:func:`emuscl.scheme.step.new_slopes`), so that they stay where they
     were when a cell fails.
+
+    A gas cell with a free border (:func:`is_free_gas_border`) keeps its entropy: its
+    pressure follows the isentrope through its state at the step's start and E is
+    reset to match (it loses the kinetic energy of its sub-cell velocity spread).
 
     ``flags[j]`` becomes 1 where cell j would leave its EOS (that cell is kept); then
     the first such cell is reported."""
@@ -64,7 +77,15 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
         V_new = updated_volume(V_old, lam, u_left, u_right)
         u_new = updated_velocity(cell_f[C_U, j], lam, p_left, p_right)
         E_new = updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right)
-        P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new, E_new)
+        if is_free_gas_border(params, row, p_left, p_right):
+            # on the isentrope (3.19b), as water and solids: decoding e = E - u^2/2 from
+            # the average of a fan into vacuum would add half its velocity variance to e
+            P_new = gas_isentropic_pressure(params, row, V_old, cell_f[C_P, j], V_new)
+            E_new = gas_energy(params, row, V_new, u_new, P_new)
+            tau_new = 0.0
+        else:
+            P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new,
+                                           E_new)
         if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
             flags[j] = 1
             failed += 1
