@@ -2,14 +2,20 @@
 
 Two gases at rho = 1, p = 0.4, u = -4 | +4 (gamma = 1.4) open a vacuum between
 x = 0.5 -+ 0.03875 at t = 0.15 (gap 0.0775 m). Border positions are compared in metres.
-The paper's method closes the vacuum (order 1 at every N, order 2 from 2 x 200 cells on):
-these targets are not met yet, so the tests are strict expected failures.
+The paper's method closes the vacuum (order 1 at every N, order 2 from 2 x 200 cells on);
+the gas cells next to a vacuum are now read as a uniform part and a centred fan
+(emuscl.scheme.gasborder). The gap error does not yet fall at every refinement at order
+2 (0.114, 0.072, 0.057, 0.071): that target is a strict expected failure.
 """
 
 from pathlib import Path
 
 import pytest
 
+from emuscl.deck import parse_deck
+from emuscl.scheme.driver import advance_to
+from emuscl.scheme.grid import N_XM, N_XP
+from emuscl.simulation import Simulation
 from emuscl.verify.cases import load_quietly
 from emuscl.verify.norms import riemann_errors
 
@@ -23,21 +29,62 @@ def _gaps(order):
     return [riemann_errors(problem, order=order, refine=k, dataset=False) for k in REFINES]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15 part 2: the gas-vacuum border is not fixed yet")
-def test_gas_vacuum_opens_and_converges_order_2():
-    runs = _gaps(2)
-    assert all(r["open_vacuums"] == 1 for r in runs), [r["open_vacuums"] for r in runs]
+def _gap_errors(runs):
     errors = []
     for r in runs:
         exact = r["x_plus_exact"] - r["x_minus_exact"]
         errors.append(abs((r["x_plus"] - r["x_minus"]) - exact) / exact)
-    assert all(a > b for a, b in zip(errors, errors[1:])), errors
+    return errors
+
+
+def test_gas_vacuum_open_with_borders_order_2():
+    runs = _gaps(2)
+    assert all(r["open_vacuums"] == 1 for r in runs), [r["open_vacuums"] for r in runs]
+    assert max(_gap_errors(runs)) < 0.15, _gap_errors(runs)
     fine = runs[-1]
     tolerance = BORDER_TOLERANCE * (fine["x_plus_exact"] - fine["x_minus_exact"])
     assert abs(fine["x_minus"] - fine["x_minus_exact"]) <= tolerance
     assert abs(fine["x_plus"] - fine["x_plus_exact"]) <= tolerance
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15 part 2: the gas-vacuum border is not fixed yet")
+@pytest.mark.xfail(strict=True, reason="issue 15 part 2: the order-2 gap error rises from "
+                                       "2 x 200 to 2 x 400 cells")
+def test_gas_vacuum_gap_error_falls_order_2():
+    errors = _gap_errors(_gaps(2))
+    assert all(a > b for a, b in zip(errors, errors[1:])), errors
+
+
 def test_gas_vacuum_opens_order_1():
-    assert all(r["open_vacuums"] == 1 for r in _gaps(1))
+    runs = _gaps(1)
+    assert all(r["open_vacuums"] == 1 for r in runs)
+    assert max(_gap_errors(runs)) < 0.25, _gap_errors(runs)
+
+
+_LAYER_DECK = """
+title = "A gas layer expanding through a vacuum boundary"
+[run]
+t_end = 0.1
+cfl = 0.9
+order = {order}
+[boundary]
+left = {{ type = "vacuum" }}
+right = {{ type = "wall" }}
+[[layers]]
+material = "air"
+x = [0.0, 1.0]
+cells = {cells}
+state = {{ rho = 1.0, u = 0.0, p = 0.4 }}
+"""
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_gas_layer_through_vacuum_boundary(order):
+    """The free face of gas at rest moves at u0 - 2 c0/(gamma - 1) (the exact rarefaction
+    into vacuum): -0.374 m at t = 0.1 s. The paper's method: -0.468 m (order 1), -0.460 m (order 2) at 200 cells, further off at every refinement."""
+    c0 = (1.4 * 0.4 / 1.0) ** 0.5
+    exact = (0.0 - 2.0 * c0 / 0.4) * 0.1
+    problem = parse_deck(_LAYER_DECK.format(order=order, cells=200), "layer", Path.cwd())
+    sim = Simulation(problem)
+    chunk, _ = advance_to(sim.grid, problem.t_end, sim.settings)
+    border = float(sim.grid.node_f[N_XP, 0])
+    assert abs(border - exact) <= 0.05 * abs(exact), (border, exact)
