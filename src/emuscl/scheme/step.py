@@ -1,6 +1,7 @@
 """One E-MUSCL step over the whole grid (Section 5, (5.1)-(5.9)).
 
-The steps (i)-(vi) of the paper's summary:
+The steps (i)-(vi) of the paper's summary (before them, the faces of gas cells next to
+an open vacuum are set by :func:`emuscl.scheme.gasborder.gas_border_faces`):
 
 1. face states of every cell from its averages and slopes (5.2), on the cell's own
    p-V curve for solid and water ("V* and P* related by (2.5)");

@@ -94,9 +94,10 @@ RIEMANN_CASES: tuple[RiemannCase, ...] = (
                 "two rarefactions into a vacuum",
                 note="The exact solution has a vacuum between x = 0.5 ∓ 0.258 t, with "
                      "rho = p = 0 at its borders; the vacuum checks test whether the scheme "
-                     "keeps it open. The cells next to a gas-vacuum border average a wide "
-                     "range of velocities (the docs' theory page, Section 9, discusses "
-                     "what this does to them)."),
+                     "keeps it open and its borders, in metres, converge to the exact "
+                     "ones. The cells next to a gas-vacuum border are read as a uniform "
+                     "part and a centred fan into the vacuum (the docs' theory page, "
+                     "'Deviation: a gas border facing a vacuum')."),
     RiemannCase("water_water", "verification/water_water.toml", "Water shock tube",
                 "water | water", "rarefaction, shock", quick=True),
     RiemannCase("rock_rock", "verification/rock_rock.toml", "Rock impact", "rock | rock",
