@@ -14,7 +14,10 @@ as s^a in the mass fraction s from the border, and the invariant J = u -+ 2c/(ga
 is uniform. So the cell's mean volume is V_0 (1 - f + f/a), its mean c is
 c_0 (1 - f + f/(1 + a)) and its mean velocity u_0 -+ 2(c_avg - c_0)/(gamma - 1), with
 (V_0, u_0, P_0) the uniform part on the cell's isentrope. f follows from the cell's V and
-the inner node's V* of the last step (the uniform part's volume), at most 1.
+an estimate of V_0: the mean V of the neighbour cell across the inner node when it is
+the same material (exact while the fan is thinner than the cell; in a fan wider than the
+cell it gives f = 1, as it should), else the inner node's V* of the last step; f is at
+most 1, and then V_0 = a V.
 
 Both face states of the cell become the uniform part's, with zero slopes: the vacuum
 node's problem (3.15) then gives exactly the border velocity J of the fan, and the inner
@@ -42,7 +45,7 @@ CELL_LEFT_OF_VACUUM, CELL_RIGHT_OF_VACUUM = -1.0, 1.0
 def uniform_part(gamma, V, u, P, v_inner, side):
     """(V_0, u_0, P_0) of a gas cell with averages V, u, P read as a uniform part and a
     centred fan into the vacuum on its ``side`` (CELL_LEFT_OF_VACUUM: the vacuum is on
-    the cell's right); ``v_inner`` is the inner node's V* (module docstring)."""
+    the cell's right); ``v_inner`` is the estimate of V_0 (module docstring)."""
     a = (gamma - 1.0) / (gamma + 1.0)
     fan = min(max((V / v_inner - 1.0) / (1.0 / a - 1.0), 0.0), 1.0)
     v_0 = V / (1.0 - fan + fan / a)
@@ -57,12 +60,16 @@ def uniform_part(gamma, V, u, P, v_inner, side):
 @njit(**JIT)
 def _fan_faces(params, cell_f, cell_i, node_f, node_i, faces, j, inner, side):
     """Set the faces of gas cell j next to a vacuum to its uniform part (module
-    docstring), if its inner node ``inner`` is a closed interior node with a V*."""
+    docstring), if its inner node ``inner`` is a closed interior node."""
     n = cell_f.shape[1]
     row = cell_i[CI_ROW, j]
     if int(params[row, PHASE]) != GAS or inner <= 0 or inner >= n or node_i[NI_VAC, inner] != 0:
         return
-    v_inner = node_f[N_VP, inner] if side < 0.0 else node_f[N_VM, inner]
+    neighbour = j - 1 if side < 0.0 else j + 1
+    if cell_i[CI_ROW, neighbour] == row:
+        v_inner = cell_f[C_V, neighbour]
+    else:
+        v_inner = node_f[N_VP, inner] if side < 0.0 else node_f[N_VM, inner]
     if not v_inner > 0.0:
         return
     v_0, u_0, p_0 = uniform_part(params[row, GAMMA], cell_f[C_V, j], cell_f[C_U, j],
