@@ -4,8 +4,7 @@ Two gases at rho = 1, p = 0.4, u = -4 | +4 (gamma = 1.4) open a vacuum between
 x = 0.5 -+ 0.03875 at t = 0.15 (gap 0.0775 m). Border positions are compared in metres.
 The paper's method closes the vacuum (order 1 at every N, order 2 from 2 x 200 cells on);
 the gas cells next to a vacuum are now read as a uniform part and a centred fan
-(emuscl.scheme.gasborder). The gap error does not yet fall at every refinement at order
-2 (0.114, 0.072, 0.057, 0.071): that target is a strict expected failure.
+(emuscl.scheme.gasborder). At order 1 the gap stays 16-21 % short (not converging yet).
 """
 
 from pathlib import Path
@@ -47,8 +46,6 @@ def test_gas_vacuum_open_with_borders_order_2():
     assert abs(fine["x_plus"] - fine["x_plus_exact"]) <= tolerance
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15 part 2: the order-2 gap error rises from "
-                                       "2 x 200 to 2 x 400 cells")
 def test_gas_vacuum_gap_error_falls_order_2():
     errors = _gap_errors(_gaps(2))
     assert all(a > b for a, b in zip(errors, errors[1:])), errors
