@@ -206,6 +206,12 @@ def gas_energy(params, row, V, u, P):
 
 
 @njit(**JIT)
+def gas_isentropic_pressure(params, row, V_old, P_old, V_new):
+    """P on the isentrope through (V_old, P_old) at V_new: P V^gamma constant (3.19b)."""
+    return P_old * (V_old / V_new) ** params[row, GAMMA]
+
+
+@njit(**JIT)
 def state_lagrangian_c2(a, G, V):
     """C^2 = (a + 4/3 G)/V: the Lagrangian sound speed squared of a solid or water state
     with hydrostatic tangent modulus ``a`` = -V dw/dV (G = 0 for water).

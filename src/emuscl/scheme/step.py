@@ -1,6 +1,7 @@
 """One E-MUSCL step over the whole grid (Section 5, (5.1)-(5.9)).
 
-The steps (i)-(vi) of the paper's summary:
+The steps (i)-(vi) of the paper's summary (before them, the faces of gas cells next to
+an open vacuum are set by :func:`emuscl.scheme.gasborder.gas_border_faces`):
 
 1. face states of every cell from its averages and slopes (5.2), on the cell's own
    p-V curve for solid and water ("V* and P* related by (2.5)");
@@ -39,6 +40,7 @@ from ..riemann.grp import border_velocity_derivative, node_time_derivatives
 from .boundary import free_surface, solve_boundary
 from .events import record_event
 from .fracture import contact_band, damage_rate, has_fatigue, node_threshold, threshold_volume
+from .gasborder import gas_border_faces
 from .grid import (
     C_DM, C_P, C_SP, C_SU, C_SV, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER, CI_ROW,
     D_INDEX, D_WHAT, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_UL, F_UR, F_VL, F_VR,
@@ -387,6 +389,7 @@ def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
     """:func:`advance` with the face states of the step's start already in ``faces``; a
     step that succeeds leaves the next step's there (the last pass builds them), so a
     run of steps reconstructs only once (:func:`emuscl.scheme.run.advance_many`)."""
+    gas_border_faces(params, cell_f, cell_i, node_f, node_i, faces, bc_kind)
     solve_nodes = pick_loop(threads, solve_interior_nodes, solve_interior_nodes_parallel)
     status, n_events, dt_nodes = solve_nodes(
         params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl, dt_max, events, diag)
