@@ -4,7 +4,6 @@ small expansions, and e + p_a (V - V_a) >= 0."""
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from emuscl import eos

@@ -13,7 +13,7 @@ import pytest
 
 from emuscl.deck import parse_deck
 from emuscl.scheme.driver import advance_to
-from emuscl.scheme.grid import N_XM, N_XP
+from emuscl.scheme.grid import N_XP
 from emuscl.simulation import Simulation
 from emuscl.verify.cases import load_quietly
 from emuscl.verify.norms import riemann_errors
