@@ -32,6 +32,7 @@ from emuscl.riemann.grp import (
     border_velocity_given_pressure,
     acoustic_row,
     fluid_rarefaction_row,
+    gas_shock_row,
     node_time_derivatives,
     shock_row,
     side_row,
@@ -269,14 +270,33 @@ def acoustic_shock_rates(res, slopes):
     return node_time_derivatives(rows[0], *slopes[0], rows[1], *slopes[1])
 
 
+def paper_shock_rows(params, rows, states, res):
+    """The paper's rows of both sides: the node's own, but (4.4k-n) (``gas_shock_row``)
+    for a gas side, whose node row is the acoustic relation at C* (docs/theory.md 5.1)."""
+    out = []
+    for row, (V, u, P), node_row, c_star, w, v_star in (
+            (rows[0], states[0], res.row_left, res.c_star_left, res.w_left, res.v_star_left),
+            (rows[1], states[1], res.row_right, res.c_star_right, res.w_right,
+             res.v_star_right)):
+        side = side_state(params, row, V, P)
+        if int(params[row, mats.PHASE]) == mats.GAS:
+            assert node_row == pytest.approx(acoustic_row(c_star), rel=1e-15)
+            node_row = gas_shock_row(side[3], c_star, w, (v_star - V) / V,
+                                     params[row, mats.GAMMA])
+        out.append(node_row)
+    return out
+
+
 @pytest.mark.parametrize("name", sorted(SHOCK_PAIRS))
 def test_shock_rows_match_the_jump_conditions_along_the_shock_path(name):
     """(4.4b-i, k-n) for strong shocks on both sides: (du/dt)*, (dP/dt)* equal those
     that keep both jump conditions satisfied at t = 0+ (to 1e-5 relative: the reference's
-    differences), while the acoustic rows miss them by 6 % to 150 %."""
+    differences), while the acoustic rows miss them by 6 % to 150 %. A gas side's node
+    row is the acoustic one at C*: the scheme's departure (docs/theory.md 5.1)."""
     params, rows, states, slopes, res = shock_node(name)
     reference = reference_rates(params, rows, states, slopes, res)
-    rates = node_time_derivatives(res.row_left, *slopes[0], res.row_right, *slopes[1])
+    paper = paper_shock_rows(params, rows, states, res)
+    rates = node_time_derivatives(paper[0], *slopes[0], paper[1], *slopes[1])
     assert rates[0] == pytest.approx(reference[0], rel=1e-5)
     assert rates[1] == pytest.approx(reference[1], rel=1e-5)
     acoustic = acoustic_shock_rates(res, slopes)

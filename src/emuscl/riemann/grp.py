@@ -35,7 +35,12 @@ leaves (4.4a)'s solution unchanged, so they are stored divided by W):
   rows there would weigh the slopes with the elastic impedance across a plastic wave;
 - gas shock (4.4k-n, second rows): the ideal-gas Hugoniot with x = (V* - V_s)/V_s;
   like every row it takes the data ahead as isentropic (an entropy slope of a gas
-  cell's V is not seen by (4.4));
+  cell's V is not seen by (4.4)). **Departure:** implemented (:func:`gas_shock_row`)
+  and checked against the jump conditions, but the scheme uses the characteristic
+  relation at C* for gas shocks, (1, 1/C*, C*, 1): the paper's row multiplies the
+  pressure slope by b_2 ~ W^2/(2 C_s^2), which at the nodes inside a captured strong
+  shock turns the smeared profile's slopes into spurious rates (Toro's tests 3 and 4:
+  order-2 L1(rho) 2.7 to 4 times the acoustic row's, worse than first order);
 - water and gas rarefactions (4.4f-o, first rows): sigma = W_r, the chord speed
   (P* - P_s)/(u-jump) of the fan, which is (4.4j) for water and (4.4o) for a gas; the
   printed gas b-row equals W_r (W_r + C_s), W_r (W_r/C_s + 1), the water one.
@@ -47,8 +52,8 @@ leaves (4.4a)'s solution unchanged, so they are stored divided by W):
   rho = C*(C_s + W_r)/(C_s(C* + W_r)), which stays finite at a gas-vacuum border
   (C* = 0, rho = 0: (du/dt)* = 0 (4.7), as in the paper's limit a_11 -> infinity).
 
-The acoustic row (1, 1/C_s, C_s, 1), the characteristic relation, is used only where
-the paper gives no row: a side without a wave. A C* that is not positive (a gas border
+The acoustic row (1, 1/C_s, C_s, 1), the characteristic relation, is used where the
+paper gives no row, a side without a wave, and (with C*) for gas shocks (above). A C* that is not positive (a gas border
 at P* = 0) is replaced by C_s in a_2, which multiplies a (dP/dt)* of zero there (4.6).
 docs/theory.md (section 5.1) lists these choices with their measured effect.
 
@@ -110,7 +115,13 @@ def shock_row(c_side, c_star, w_star, w_ahead):
 
 @njit(**INLINE)
 def gas_shock_row(c_side, c_star, w, x, gamma):
-    """(4.4k-n), P* > P_s, divided by W_g, with x = (V* - V_s)/V_s (negative)."""
+    """(4.4k-n), P* > P_s, divided by W_g, with x = (V* - V_s)/V_s (negative).
+
+    Exact for a gas shock with linear isentropic data (tests/test_grp.py), but not used
+    by :func:`side_row`: its b-coefficients grow as (W/C_s)^2, and at the nodes inside a
+    captured strong shock, where the local problem is a strong shock between cells of
+    the smeared profile, they turn the profile's slopes into large spurious star-state
+    rates (docs/theory.md, Section 5.1)."""
     k_star = 1.0 + 0.25 * (gamma + 1.0) * x
     c2 = c_side * c_side
     a1 = 1.0 + k_star
@@ -157,8 +168,9 @@ def side_row(side, kind, P_star, v_star, c_star, w_lead, w_trail, f):
             return shock_row(c_plastic, c_star, w_trail, w_trail)
         return shock_row(c_side, c_star, w_trail, w_lead)
     if side[S_PHASE] == GAS:
-        return gas_shock_row(c_side, c_star, w_lead, (v_star - side[S_V]) / side[S_V],
-                             side[S_GAMMA])
+        # the characteristic relation at C*, not the paper's gas shock row
+        # (:func:`gas_shock_row`): see the module docstring
+        return acoustic_row(c_star)
     return shock_row(c_side, c_star, w_lead, w_lead)
 
 
