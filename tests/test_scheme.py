@@ -122,7 +122,8 @@ def test_problem_I_vacuum_borders():
     for refine in (1, 3):
         r = riemann_errors(paper_problem("riemann_I"), order=2, refine=refine)
         assert r["vacuum"]
-        tolerance = 0.05 * (r["x_plus_exact"] - r["x_minus_exact"])  # metres, not cells
+        # metres, against the exact gap (measured: at most 8.9e-5 of it on the deck's mesh)
+        tolerance = 1e-3 * (r["x_plus_exact"] - r["x_minus_exact"])
         assert abs(r["x_minus"] - r["x_minus_exact"]) <= tolerance
         assert abs(r["x_plus"] - r["x_plus_exact"]) <= tolerance
         ds = r["ds"]
