@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import materials as mats
-from ..eos import curve_lagrangian_c2_elastic, tangent_modulus, water_volume
+from ..eos import curve_constants, curve_lagrangian_c2_elastic, tangent_modulus, water_volume
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(6)
 
@@ -39,8 +39,7 @@ class SimpleWave:
             gamma = self.params[self.row, mats.GAMMA]
             return np.sqrt(gamma * self.entropy * V ** (-gamma - 1.0))
         a_s = tangent_modulus(self.params, self.row, self.V_ref)
-        m, beta = _curve_mb(self.params, self.row)
-        shear = self.params[self.row, mats.SHEAR_G] if phase == mats.SOLID else 0.0
+        _, beta, shear, _, _, _ = curve_constants(self.params, self.row)
         delta = np.ascontiguousarray(np.ravel(np.log(self.V_ref / V)), dtype=np.float64)
         c2 = curve_lagrangian_c2_elastic(a_s, beta, shear, self.V_ref, delta).reshape(np.shape(V))
         return np.sqrt(c2)
@@ -52,8 +51,7 @@ class SimpleWave:
             gamma = self.params[self.row, mats.GAMMA]
             return self.entropy * V ** (-gamma)
         a_s = tangent_modulus(self.params, self.row, self.V_ref)
-        m, beta = _curve_mb(self.params, self.row)
-        shear = self.params[self.row, mats.SHEAR_G] if phase == mats.SOLID else 0.0
+        _, beta, shear, _, _, _ = curve_constants(self.params, self.row)
         delta = np.log(self.V_ref / V)
         return self.P_ref + a_s * np.expm1(beta * delta) / beta + (4.0 / 3.0) * shear * delta
 
@@ -103,14 +101,6 @@ class SimpleWave:
             out["E"] = avg(P * V / (gamma - 1.0) + 0.5 * u * u)
         out["P"] = avg(self.pressure(V))
         return out
-
-
-def _curve_mb(params, row):
-    phase = int(params[row, mats.PHASE])
-    if phase == mats.SOLID:
-        return params[row, mats.BULK_M], params[row, mats.BETA]
-    alpha = params[row, mats.TAIT_ALPHA]
-    return alpha * params[row, mats.TAIT_K] * params[row, mats.P_A], alpha
 
 
 SMOOTH_CASES = {
