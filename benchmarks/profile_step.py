@@ -83,21 +83,21 @@ def profile(n: int, steps: int, threads: int, prerun: int | None = None) -> dict
         warm = k >= 3
         status, n_events, dt_nodes = timed("nodes", nodes, g.params, g.cell_f, g.cell_i,
                                            g.node_f, g.node_i, faces, problem.order, eps, cfl,
-                                           rule, 1.0, events, diag)
+                                           rule, 1.0, events, diag, g.bc_kind[2])
         iterations += int(np.sum(g.node_i[NI_ITER, 1:-1])) if warm else 0
         for kind, table, sign in ((g.bc_kind[0], g.bc_left, 1.0), (g.bc_kind[1], g.bc_right, -1.0)):
             status, n_events = timed("ends", S.solve_boundary, g.params, g.cell_f, g.cell_i,
                                      g.node_f, g.node_i, faces, kind, table, t, eps, sign,
-                                     problem.order, events, n_events)
+                                     problem.order, events, n_events, g.bc_kind[2])
         dt = timed("time step", choose_time_step, g.params, g.cell_f, g.cell_i, g.node_f,
-                   g.node_i, cfl, rule, dt_nodes, eps, thread_arg)
+                   g.node_i, cfl, rule, dt_nodes, eps, thread_arg, g.bc_kind[2])
         timed("damage", damage, g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, dt)
         status = timed("update", update, g.params, g.cell_f, g.cell_i, g.node_f, dt, diag,
-                       faces[0])
+                       faces[0], g.bc_kind[2])
         if status != 0 or not dt > 0.0:
             raise RuntimeError(f"step {k} failed (status {status}, dt {dt})")
         timed("slopes+faces", slopes, g.params, g.cell_f, g.cell_i, g.node_i, g.node_f, dt,
-              problem.order, faces)
+              problem.order, faces, g.bc_kind[2])
         timed("diagnostics", diagnostics, g.params, g.cell_f, g.cell_i, g.node_f, g.node_i,
               out, 0.0)
         t += dt

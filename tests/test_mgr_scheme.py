@@ -139,7 +139,7 @@ def test_update_past_the_hugoniot_limit_fails_the_step():
     diag = np.zeros(gr.N_FAILURE_SLOTS, dtype=np.int64)
     flags = np.zeros(1)
     before = grid.cell_f.copy()
-    status = update_cells(params, grid.cell_f, grid.cell_i, node_f, dt, diag, flags)
+    status = update_cells(params, grid.cell_f, grid.cell_i, node_f, dt, diag, flags, 0)
     assert status == gr.STEP_NONFINITE
     assert diag[gr.D_INDEX] == 0 and diag[gr.D_WHAT] == gr.FAILED_CELL
     assert np.array_equal(grid.cell_f, before)

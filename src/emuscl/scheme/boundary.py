@@ -33,8 +33,9 @@ from ..riemann.grp import (
 from ..riemann.wavecurves import side_state
 from .events import record_event
 from .fracture import node_threshold
+from .geometry import area, border_velocity_source, pressure_source
 from .grid import (
-    BC_PRESSURE, BC_TRANSMISSIVE, BC_VACUUM, C_DM, C_SP, C_SU, CAUSE_RIEMANN, CI_ROW,
+    BC_PRESSURE, BC_TRANSMISSIVE, BC_VACUUM, C_DM, GEOMETRY_PLANAR, C_SP, C_SU, CAUSE_RIEMANN, CI_ROW,
     EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_TL, F_TR, F_UL, F_UR, F_VL, F_VR, N_CM, N_CP,
     N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP, N_WM, N_WP, N_XM, N_XP, NI_VAC,
     STEP_OK, STEP_RIEMANN_FAILED,
@@ -170,6 +171,24 @@ def _boundary_derivatives(order, mode, separated, grp_row, du_dr, dp_dr, sign, p
 
 
 @njit(**INLINE)
+def _geometric_sources(geometry, mode, separated, sign, x, c_star, v_star, u_mat, ut_mat,
+                       pt_mat, ut_out):
+    """(du/dt of the material's border, dP/dt, du/dt of the outer side) of a boundary
+    node with the geometric source of the pressure equation: at a prescribed velocity
+    the side's relation P_t -+ Z u_t = planar + S moves P_t by S; where the pressure is
+    held (free border, pressure boundary) it moves u_t
+    (:func:`emuscl.scheme.geometry.border_velocity_source`). Transmissive ends stay
+    without derivatives."""
+    if mode == BORDER_VELOCITY:
+        pt_mat += pressure_source(geometry, c_star, v_star, u_mat, x)
+    elif mode == BORDER_FREE or mode == BORDER_PRESSURE:
+        ut_mat += border_velocity_source(geometry, x, c_star, v_star, u_mat, sign)
+        if separated == 0 or mode == BORDER_PRESSURE:
+            ut_out = ut_mat
+    return ut_mat, pt_mat, ut_out
+
+
+@njit(**INLINE)
 def _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
                     v_star, c_star, w):
     """The star values of a boundary node: the material's end gets its border values
@@ -205,11 +224,13 @@ def _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, 
 
 @njit(**JIT)
 def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t, eps,
-                   sign, order, events, n_events):
+                   sign, order, events, n_events, geometry):
     """Solve node 0 (``sign`` MATERIAL_RIGHT) or node n (MATERIAL_LEFT): the boundary
     problem (:func:`boundary_node`), the separation from a wall
     or piston, the time derivatives and the node's star values. Returns (status,
-    number of events)."""
+    number of events). Off planar (``geometry``) the material's slopes are taken in the
+    local planar mass coordinate and the geometric sources added
+    (:func:`_geometric_sources`); a wall at x = 0 is the centre (no source)."""
     right_end = sign < 0.0
     i, j, V, u, P, tau = _boundary_face(faces, cell_f.shape[1], right_end)
     row = cell_i[CI_ROW, j]
@@ -223,10 +244,16 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
     if status != OK:
         return STEP_RIEMANN_FAILED, n_events
     n_events = _boundary_separation(node_f, node_i, i, separated, right_end, events, n_events)
-    du_dr = cell_f[C_SU, j] / cell_f[C_DM, j]
-    dp_dr = cell_f[C_SP, j] / cell_f[C_DM, j]
+    x_mat = node_f[N_XM, i] if right_end else node_f[N_XP, i]
+    scale = area(geometry, x_mat)
+    du_dr = scale * cell_f[C_SU, j] / cell_f[C_DM, j]
+    dp_dr = scale * cell_f[C_SP, j] / cell_f[C_DM, j]
     ut_mat, pt_mat, ut_out = _boundary_derivatives(order, mode, separated, grp_row, du_dr,
                                                    dp_dr, sign, p_rate, u_rate)
+    if order == 2 and geometry != GEOMETRY_PLANAR:
+        ut_mat, pt_mat, ut_out = _geometric_sources(geometry, mode, separated, sign, x_mat,
+                                                    c_star, v_star, u_mat, ut_mat, pt_mat,
+                                                    ut_out)
     _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
                     v_star, c_star, w)
     return STEP_OK, n_events

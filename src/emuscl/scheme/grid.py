@@ -171,6 +171,16 @@ FAILED_NODE, FAILED_CELL = 0, 1
 E_NODE, E_KIND, E_CAUSE, E_T = range(4)
 N_EVENT_COLUMNS = 4
 
+# Slots of ``Grid.bc_kind``: the left and right boundary kinds (``BC_*``) and the
+# geometry code (``GEOMETRY_*``), the integers every step kernel needs besides the grid.
+BK_LEFT, BK_RIGHT, BK_GEOMETRY = range(3)
+N_BC_KIND = 3
+# Geometry codes: the area exponent n of A(x) = x^n (docs/theory.md, "Cylindrical and
+# spherical symmetry"); ``[run] geometry`` names them.
+GEOMETRY_PLANAR, GEOMETRY_CYLINDRICAL, GEOMETRY_SPHERICAL = 0, 1, 2
+GEOMETRY_NAMES = {"planar": GEOMETRY_PLANAR, "cylindrical": GEOMETRY_CYLINDRICAL,
+                  "spherical": GEOMETRY_SPHERICAL}
+
 # Boundary kinds (``Grid.bc_kind``).
 BC_VACUUM, BC_WALL, BC_TRANSMISSIVE, BC_VELOCITY, BC_PRESSURE = range(5)
 BC_NAMES = {"vacuum": BC_VACUUM, "wall": BC_WALL, "transmissive": BC_TRANSMISSIVE,
@@ -193,7 +203,7 @@ class Grid:
     cell_i: np.ndarray
     node_f: np.ndarray
     node_i: np.ndarray
-    bc_kind: np.ndarray  # (2,) int64: left, right
+    bc_kind: np.ndarray  # (N_BC_KIND,) int64: left, right boundary kind, geometry (BK_*)
     bc_left: np.ndarray  # (n, 2) table t, value (one row for a constant)
     bc_right: np.ndarray
 
@@ -211,7 +221,7 @@ class Grid:
             cell_i=np.zeros((N_CELL_I, n_cells), dtype=np.int64),
             node_f=node_f,
             node_i=np.zeros((N_NODE_I, n_cells + 1), dtype=np.int64),
-            bc_kind=np.array([BC_TRANSMISSIVE, BC_TRANSMISSIVE], dtype=np.int64),
+            bc_kind=np.array([BC_TRANSMISSIVE, BC_TRANSMISSIVE, GEOMETRY_PLANAR], dtype=np.int64),
             bc_left=np.zeros((1, 2)),
             bc_right=np.zeros((1, 2)),
         )
@@ -223,7 +233,7 @@ class Grid:
 
 
 def build_grid(params, rows, layers, dm, V, u, E_or_none, P, x_left, bc_kind, bc_left, bc_right,
-               tau=None, gravity=0.0) -> Grid:
+               tau=None, gravity=0.0, geometry=GEOMETRY_PLANAR) -> Grid:
     """A grid from per-cell arrays (rows: material rows; layers: deck layer index).
 
     ``P`` is the cell pressure for solid and water; for gas cells ``E_or_none`` holds
@@ -231,7 +241,9 @@ def build_grid(params, rows, layers, dm, V, u, E_or_none, P, x_left, bc_kind, bc
     is nan, E is formed from P. ``tau`` (optional, per cell) is the shear of the
     Mie-Grueneisen cells (0 where not given or nan): their E = e + u^2/2 with e from
     the EOS at (V, P, tau) (:func:`emuscl.mie_gruneisen.state_energy`). The paper's
-    solid derives its tau from (V, P). ``gravity`` (m/s^2 along x) sets C_HG = g dm/2."""
+    solid derives its tau from (V, P). ``gravity`` (m/s^2 along x) sets C_HG = g dm/2.
+    ``geometry`` (``GEOMETRY_*``): off planar x is the radius and the nodes follow from
+    the cell volumes, x_(j+1)^(n+1) = x_j^(n+1) + (n+1) V_j dm_j."""
     from ..eos import clipped_tau, gas_energy, gas_pressure
     from ..materials import GAS, PHASE, SOLID
     from ..mie_gruneisen import is_mie_gruneisen, state_energy
@@ -261,10 +273,18 @@ def build_grid(params, rows, layers, dm, V, u, E_or_none, P, x_left, bc_kind, bc
         elif phase == SOLID:
             grid.cell_f[C_TAU, j] = clipped_tau(params, row, V[j], P[j])
         grid.cell_f[C_E, j] = E[j] if phase == GAS else 0.5 * u[j] ** 2
-    x = x_left + np.concatenate([[0.0], np.cumsum(np.asarray(V) * np.asarray(dm))])
+    volumes = np.concatenate([[0.0], np.cumsum(np.asarray(V) * np.asarray(dm))])
+    if geometry == GEOMETRY_PLANAR:
+        x = x_left + volumes
+    else:
+        k = geometry + 1.0
+        x = (x_left ** k + k * volumes) ** (1.0 / k)
+        x[0] = x_left
     grid.node_f[N_XM] = x
     grid.node_f[N_XP] = x
-    grid.bc_kind[:] = bc_kind
+    grid.bc_kind[BK_LEFT] = bc_kind[0]
+    grid.bc_kind[BK_RIGHT] = bc_kind[1]
+    grid.bc_kind[BK_GEOMETRY] = geometry
     grid.bc_left = np.ascontiguousarray(bc_left, dtype=float).reshape(-1, 2)
     grid.bc_right = np.ascontiguousarray(bc_right, dtype=float).reshape(-1, 2)
     return grid

@@ -44,18 +44,19 @@ from .events import record_event
 from .fracture import (
     contact_band, contact_tension, damage_rate, has_fatigue, node_threshold, threshold_volume,
 )
+from .geometry import area, border_velocity_source, node_sources
 from .gasborder import beside_gas_border_cell, gas_border_faces
 from .mgcurve import curve_state, limit_volume
 from .grid import (
-    C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
+    BK_GEOMETRY, BK_LEFT, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
     CI_ROW, D_INDEX, D_WHAT, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_TL, F_TR, F_UL, F_UR, F_VL, F_VR,
-    FAILED_NODE, MARK_CLOSED, MARK_NONE, MARK_OPENED, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS,
+    FAILED_NODE, GEOMETRY_PLANAR, MARK_CLOSED, MARK_NONE, MARK_OPENED, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS,
     N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PS, N_PT, N_PV, N_USM,
     N_USP, N_UTM, N_UTP, N_VM, N_VP, N_XM, N_XP, NI_CAUSE, NI_CRACKED, NI_EVENT, NI_ITER,
     NI_STATUS, NI_TB, NI_VAC, STEP_DT_COLLAPSED, STEP_OK, STEP_RIEMANN_FAILED, TB_CRACKED,
     TB_OPENED, TB_UNBONDED, TB_UNBONDED_OPENED,
 )
-from .timestep import cfl_bound, choose_time_step
+from .timestep import cell_mass, cfl_bound, choose_time_step
 from .update import update_cells, update_cells_parallel
 
 @njit(**INLINE)
@@ -163,7 +164,7 @@ reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
 
 
 def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl,
-                          step_rule, dt_max, events, diag):
+                          step_rule, dt_max, events, diag, geometry):
     """Riemann problems at nodes 1..n-1 with vacuum opening and closing, their GRP
     time derivatives (4.4)-(4.7) (zero for order 1), and the step bound (5.10) of the
     slab ends at these nodes (at most ``dt_max``).
@@ -182,7 +183,12 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     a vacuum narrower than its band that the Riemann problem keeps open move at their
     star velocities: their accelerations (4.6) could close it within
     the step against the solution at the node, and (5.12) would then cut the step to
-    nothing. Returns (status, number of events, step bound)."""
+    nothing. Returns (status, number of events, step bound).
+
+    Off planar (``geometry``) the GRP sees the slopes in the local planar mass
+    coordinate (times the node's area A(x)) and adds the geometric source of the
+    pressure equation (:func:`emuscl.scheme.geometry.node_sources`); (5.10) uses each
+    cell's local planar mass (:func:`emuscl.scheme.timestep.cell_mass`)."""
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
     dt_cfl = dt_max
     for i in prange(1, node_f.shape[1] - 1):
@@ -225,17 +231,26 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             ut_l = 0.0
             ut_r = 0.0
             if order == 2:
+                a_l = area(geometry, node_f[N_XM, i])
+                a_r = area(geometry, node_f[N_XP, i])
                 ut_l = border_velocity_derivative(
-                    row_grp_l, cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
-                    cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1], MATERIAL_LEFT)
+                    row_grp_l, a_l * cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
+                    a_l * cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1], MATERIAL_LEFT)
                 ut_r = border_velocity_derivative(
-                    row_grp_r, cell_f[C_SU, i] / cell_f[C_DM, i],
-                    cell_f[C_SP, i] / cell_f[C_DM, i], MATERIAL_RIGHT)
+                    row_grp_r, a_r * cell_f[C_SU, i] / cell_f[C_DM, i],
+                    a_r * cell_f[C_SP, i] / cell_f[C_DM, i], MATERIAL_RIGHT)
+                if geometry != GEOMETRY_PLANAR:
+                    ut_l += border_velocity_source(geometry, node_f[N_XM, i], c_l, v_l, u_l,
+                                                   MATERIAL_LEFT)
+                    ut_r += border_velocity_source(geometry, node_f[N_XP, i], c_r, v_r, u_r,
+                                                   MATERIAL_RIGHT)
             node_f[N_UTM, i] = ut_l
             node_f[N_UTP, i] = ut_r
             node_f[N_PT, i] = 0.0
-            bound = cfl_bound(dt_max, cfl, step_rule, cell_f[C_DM, i - 1], w_l)
-            dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, step_rule, cell_f[C_DM, i], w_r))
+            bound = cfl_bound(dt_max, cfl, step_rule, cell_mass(cell_f, node_f, i - 1, geometry),
+                              w_l)
+            dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, step_rule,
+                                           cell_mass(cell_f, node_f, i, geometry), w_r))
             continue
         res = solve_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v,
                          node_f[N_PGUESS, i])
@@ -277,17 +292,26 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
         flat = (cell_f[C_SU, i - 1] == 0.0 and cell_f[C_SP, i - 1] == 0.0
                 and cell_f[C_SU, i] == 0.0 and cell_f[C_SP, i] == 0.0)  # (4.4) gives 0
         # an open vacuum here is narrower than its band (see above)
+        a_node = area(geometry, node_f[N_XM, i])
         if order == 2 and res.vacuum == 0 and not flat:
             du_dt, dp_dt = node_time_derivatives(
-                res.row_left, cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
-                cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1],
-                res.row_right, cell_f[C_SU, i] / cell_f[C_DM, i],
-                cell_f[C_SP, i] / cell_f[C_DM, i])
+                res.row_left, a_node * cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
+                a_node * cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1],
+                res.row_right, a_node * cell_f[C_SU, i] / cell_f[C_DM, i],
+                a_node * cell_f[C_SP, i] / cell_f[C_DM, i])
+        if order == 2 and res.vacuum == 0 and geometry != GEOMETRY_PLANAR:
+            du_src, dp_src = node_sources(geometry, node_f[N_XM, i], res.c_star_left,
+                                          res.v_star_left, res.u_star_left, res.c_star_right,
+                                          res.v_star_right, res.u_star_right)
+            du_dt += du_src
+            dp_dt += dp_src
         node_f[N_UTM, i] = du_dt
         node_f[N_UTP, i] = du_dt
         node_f[N_PT, i] = dp_dt
-        bound = cfl_bound(dt_max, cfl, step_rule, cell_f[C_DM, i - 1], res.w_left)
-        dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, step_rule, cell_f[C_DM, i], res.w_right))
+        bound = cfl_bound(dt_max, cfl, step_rule, cell_mass(cell_f, node_f, i - 1, geometry),
+                          res.w_left)
+        dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, step_rule,
+                                       cell_mass(cell_f, node_f, i, geometry), res.w_right))
     if marked == 0:
         return STEP_OK, 0, dt_cfl
     status, n_events = _gather_nodes(node_i, events, diag)
@@ -354,7 +378,7 @@ def _van_leer(raw, back, forward):
     return magnitude if raw > 0.0 else -magnitude
 
 
-def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
+def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry):
     """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9)
     (order 2; order 1 keeps them zero except beside a gas border cell,
     :func:`emuscl.scheme.gasborder.beside_gas_border_cell`), then the next step's face states of every cell
@@ -413,7 +437,7 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces):
             # the cell's curve): a non-positive du needs no V_v
             if du > 0.0 or cell_f[C_P, j] < params[row, P_V]:
                 v_v = threshold_volume(params, row, V, cell_f[C_P, j], cell_f[C_TAU, j])
-                du = min(du, V * (1.0 - V / v_v) * cell_f[C_DM, j] / dt)
+                du = min(du, V * (1.0 - V / v_v) * cell_mass(cell_f, node_f, j, geometry) / dt)
             cell_f[C_SV, j] = dv
             cell_f[C_SU, j] = du
             cell_f[C_SP, j] = dp
@@ -448,7 +472,7 @@ def advance_from_faces(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
     solve_nodes = pick_loop(threads, solve_interior_nodes, solve_interior_nodes_parallel)
     status, n_events, dt_nodes = solve_nodes(
         params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl, step_rule, dt_max, events,
-        diag)
+        diag, bc_kind[BK_GEOMETRY])
     if status != STEP_OK:
         return status, 0.0, n_events
     return finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right,
@@ -465,29 +489,32 @@ def finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_rig
 
     A kernel of its own, so that a cold run can compile it on a second core while it
     compiles the node solver (:mod:`emuscl.scheme.warmup`)."""
-    status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[0],
-                                      bc_left, t, eps, MATERIAL_RIGHT, order, events, n_events)
+    geometry = bc_kind[BK_GEOMETRY]
+    status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces,
+                                      bc_kind[BK_LEFT], bc_left, t, eps, MATERIAL_RIGHT, order,
+                                      events, n_events, geometry)
     if status != STEP_OK:
         diag[D_INDEX] = 0
         diag[D_WHAT] = FAILED_NODE
         return status, 0.0, n_events
-    status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, bc_kind[1],
-                                      bc_right, t, eps, MATERIAL_LEFT, order, events, n_events)
+    status, n_events = solve_boundary(params, cell_f, cell_i, node_f, node_i, faces,
+                                      bc_kind[BK_RIGHT], bc_right, t, eps, MATERIAL_LEFT, order,
+                                      events, n_events, geometry)
     if status != STEP_OK:
         diag[D_INDEX] = node_f.shape[1] - 1
         diag[D_WHAT] = FAILED_NODE
         return status, 0.0, n_events
     dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, step_rule, dt_nodes, eps,
-                          threads)
+                          threads, geometry)
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
     pick_loop(threads, accumulate_damage, accumulate_damage_parallel)(
         params, cell_f, cell_i, node_f, node_i, dt)
     # the faces are rebuilt below: meanwhile their first row serves as the per-cell flags
     status = pick_loop(threads, update_cells, update_cells_parallel)(
-        params, cell_f, cell_i, node_f, dt, diag, faces[0])
+        params, cell_f, cell_i, node_f, dt, diag, faces[0], geometry)
     if status != STEP_OK:
         return status, dt, n_events
     pick_loop(threads, new_slopes, new_slopes_parallel)(
-        params, cell_f, cell_i, node_i, node_f, dt, order, faces)
+        params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry)
     return STEP_OK, dt, n_events

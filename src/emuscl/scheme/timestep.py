@@ -29,13 +29,12 @@ from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, PHASE
 from .fracture import contact_band
 from .grid import (
-    C_DM, C_E, C_HG, C_U, C_V, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
+    C_DM, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
     N_AVG_V_PLUS, N_CM, N_CP, N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP,
     N_WM, N_WP, N_XM, N_XP, NI_VAC,
 )
-from .update import (
-    half_step_average, is_free_gas_border, updated_energy, updated_velocity, updated_volume,
-)
+from .geometry import cell_ends, local_mass
+from .update import half_step_average, is_free_gas_border, updated_cell
 
 MAX_REDUCTIONS = 60
 
@@ -55,6 +54,14 @@ def cfl_bound(dt, cfl, step_rule, dm, w):
     if step_rule == STEP_RULE_GODUNOV:
         return min(dt, cfl * dm / w)
     return min(dt, cfl * dm / (2.0 * w))
+
+
+@njit(**INLINE)
+def cell_mass(cell_f, node_f, j, geometry):
+    """Cell j's mass in the local planar mass coordinate (dm planar), the mass of the
+    step bound (5.10) (:func:`emuscl.scheme.geometry.local_mass`)."""
+    x_left, x_right = cell_ends(node_f, j)
+    return local_mass(geometry, cell_f[C_DM, j], x_left, x_right)
 
 
 @njit(**INLINE)
@@ -106,7 +113,7 @@ def closing_time(node_f, node_i, i, dt, eps, band):
     return 2.0 * excess / root if root > 0.0 else dt * 0.5
 
 
-def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
+def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps, geometry):
     """0 if dt is admissible; otherwise a shorter candidate step (> 0) or -1 to halve.
     Stores every node's time averages at dt (:func:`average_node`).
 
@@ -126,17 +133,14 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps):
         # node j + 1 may be averaged by another thread: recompute, do not read, its averages
         u_left = half_step_average(node_f[N_USP, j], node_f[N_UTP, j], dt)
         u_right = half_step_average(node_f[N_USM, j + 1], node_f[N_UTM, j + 1], dt)
-        lam = dt / cell_f[C_DM, j]
-        V_new = updated_volume(cell_f[C_V, j], lam, u_left, u_right)
+        p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
+        p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
+        row = cell_i[CI_ROW, j]
+        V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
+                                           u_right, p_left, p_right)
         if not V_new > 0.0:
             bad += 1
-        elif int(params[cell_i[CI_ROW, j], PHASE]) == GAS:
-            p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
-            p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
-            weight = 2.0 * cell_f[C_HG, j]
-            u_new = updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight)
-            E_new = updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right,
-                                   weight)
+        elif int(params[row, PHASE]) == GAS:
             isentropic = is_free_gas_border(params, cell_i[CI_ROW, j], p_left, p_right)
             if not isentropic and not E_new - 0.5 * u_new * u_new > 0.0:
                 bad += 1
@@ -152,7 +156,7 @@ violation, violation_parallel = loop_kernels(_violation)
 
 @njit(**JIT)
 def choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, step_rule, dt_nodes, eps,
-                     threads):
+                     threads, geometry):
     """The step: (5.10) from ``dt_nodes`` (the interior nodes' bound, see
     :func:`cfl_bound`) and the domain's end nodes, then shortened until (5.11) and (5.12)
     hold exactly. Leaves the time averages at the returned step in ``node_f``.
@@ -160,11 +164,13 @@ def choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, step_rule, dt_
     ``step_rule`` is ``STEP_RULE_PAPER`` or ``STEP_RULE_GODUNOV`` (:func:`cfl_bound`);
     ``threads`` as in :func:`emuscl.scheme.step.advance`: None for the serial loops."""
     n = cell_f.shape[1]
-    dt = cfl_bound(dt_nodes, cfl, step_rule, cell_f[C_DM, 0], node_f[N_WP, 0])
-    dt = cfl_bound(dt, cfl, step_rule, cell_f[C_DM, n - 1], node_f[N_WM, n])
+    dt = cfl_bound(dt_nodes, cfl, step_rule, cell_mass(cell_f, node_f, 0, geometry),
+                   node_f[N_WP, 0])
+    dt = cfl_bound(dt, cfl, step_rule, cell_mass(cell_f, node_f, n - 1, geometry),
+                   node_f[N_WM, n])
     for _ in range(MAX_REDUCTIONS):
         verdict = pick_loop(threads, violation, violation_parallel)(
-            params, cell_f, cell_i, node_f, node_i, dt, eps)
+            params, cell_f, cell_i, node_f, node_i, dt, eps, geometry)
         if verdict == 0.0:
             return dt
         if verdict < 0.0:

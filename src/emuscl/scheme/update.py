@@ -14,8 +14,9 @@ from numba import njit, prange
 from ..eos import cell_pressure, gas_energy, gas_isentropic_pressure
 from ..jit import INLINE, JIT, loop_kernels
 from ..materials import GAS, PHASE
+from .geometry import cell_ends, geometric_update, hoop_pressure
 from .grid import (
-    C_DM, C_E, C_HG, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, FAILED_CELL, N_AVG_P,
+    GEOMETRY_PLANAR, C_DM, C_E, C_HG, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, FAILED_CELL, N_AVG_P,
     N_AVG_U_MINUS, N_AVG_U_PLUS, STEP_NONFINITE, STEP_OK,
 )
 
@@ -61,8 +62,27 @@ def is_free_gas_border(params, row, p_left, p_right):
     return int(params[row, PHASE]) == GAS and (p_left == 0.0 or p_right == 0.0)
 
 
-def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
-    """Conservative update (5.1) and cell pressures (5.4)-(5.6); the nodes move (5.7) in
+@njit(**INLINE)
+def updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left, u_right, p_left,
+                 p_right):
+    """(V, u, E) of cell j after the step: (5.1) planar, the area-weighted update of
+    :func:`emuscl.scheme.geometry.geometric_update` off planar."""
+    V = cell_f[C_V, j]
+    if geometry == GEOMETRY_PLANAR:
+        lam = dt / cell_f[C_DM, j]
+        weight = 2.0 * cell_f[C_HG, j]
+        return (updated_volume(V, lam, u_left, u_right),
+                updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight),
+                updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right, weight))
+    x_left, x_right = cell_ends(node_f, j)
+    p_hoop = hoop_pressure(params, row, V, cell_f[C_P, j], p_left, p_right)
+    return geometric_update(geometry, V, cell_f[C_U, j], cell_f[C_E, j], dt, cell_f[C_DM, j],
+                            x_left, x_right, u_left, u_right, p_left, p_right, p_hoop)
+
+
+def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags, geometry):
+    """Conservative update (5.1) and cell pressures (5.4)-(5.6) (off planar the
+    area-weighted update, :func:`updated_cell`); the nodes move (5.7) in
     the next pass (:func:`emuscl.scheme.step.new_slopes`), so that they stay where they
     were when a cell fails.
 
@@ -77,16 +97,13 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags):
         if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
         row = cell_i[CI_ROW, j]
-        lam = dt / cell_f[C_DM, j]
         u_left = node_f[N_AVG_U_PLUS, j]
         u_right = node_f[N_AVG_U_MINUS, j + 1]
         p_left = node_f[N_AVG_P, j]
         p_right = node_f[N_AVG_P, j + 1]
-        weight = 2.0 * cell_f[C_HG, j]
         V_old = cell_f[C_V, j]
-        V_new = updated_volume(V_old, lam, u_left, u_right)
-        u_new = updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight)
-        E_new = updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right, weight)
+        V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
+                                           u_right, p_left, p_right)
         if is_free_gas_border(params, row, p_left, p_right):
             # on the isentrope (3.19b), as water and solids: decoding e = E - u^2/2 from
             # the average of a fan into vacuum would add half its velocity variance to e
