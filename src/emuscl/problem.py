@@ -227,6 +227,7 @@ class Problem:
     max_wall: float | None = None  # the deck's run.max_wall, s
     gravity: float = 0.0  # the deck's run.gravity, m/s^2 along x
     step_rule: str = "paper"  # the deck's run.step_rule: a key of STEP_RULE_NAMES
+    geometry: str = "planar"  # the deck's run.geometry: a key of GEOMETRY_EXPONENTS
 
     @property
     def total_cells(self) -> int:
@@ -293,9 +294,29 @@ def layer_row(layer: LayerSpec) -> tuple[Coordinate, float, float, float | None]
     return coord, a, b, rho
 
 
-def walk_extents(rows, rho_ref: float) -> list[tuple[tuple[float, float] | None, float | None]]:
+def thickness_in_other(coord, a, b, rho: float, rho_ref: float, start: float,
+                       exponent: int = 0) -> float:
+    """Where a uniform layer spanning [a, b] in ``coord`` ends in the other coordinate,
+    starting at ``start`` there. With the area exponent n (``GEOMETRY_EXPONENTS``) the
+    mass per unit area, radian and metre, or steradian is dm = rho x^n dx and r = m/rho_ref:
+    r1 - r0 = (rho/rho_ref) (x1^(n+1) - x0^(n+1))/(n+1)."""
+    if exponent == 0:
+        return start + (b - a) * (rho / rho_ref if coord == Coordinate.X else rho_ref / rho)
+    k = exponent + 1.0
+    if coord == Coordinate.X:
+        return start + rho / rho_ref * (b ** k - a ** k) / k
+    return (start ** k + k * (b - a) * rho_ref / rho) ** (1.0 / k)
+
+
+#: ``[run] geometry`` names and their area exponents n (A(x) = x^n).
+GEOMETRY_EXPONENTS = {"planar": 0, "cylindrical": 1, "spherical": 2}
+
+
+def walk_extents(rows, rho_ref: float,
+                 exponent: int = 0) -> list[tuple[tuple[float, float] | None, float | None]]:
     """Per layer row of :func:`layer_row`: (x extent or None, where the layer before ends
-    in the row's own coordinate, or None when unknown)."""
+    in the row's own coordinate, or None when unknown); ``exponent`` the geometry's area
+    exponent (:func:`thickness_in_other`)."""
     x_cur: float | None = None
     r_cur: float | None = None
     out = []
@@ -305,8 +326,7 @@ def walk_extents(rows, rho_ref: float) -> list[tuple[tuple[float, float] | None,
         own_cur = x_cur if coord == Coordinate.X else r_cur
         other_start = r_cur if coord == Coordinate.X else x_cur
         if rho is not None and other_start is not None:
-            thick = (b - a) * (rho / rho_ref if coord == Coordinate.X else rho_ref / rho)
-            other_end = other_start + thick
+            other_end = thickness_in_other(coord, a, b, rho, rho_ref, other_start, exponent)
         else:
             other_end = None
         if coord == Coordinate.X:
@@ -328,7 +348,8 @@ def layer_x_extents(problem: Problem) -> list[tuple[float, float] | None]:
     (profiles in ``r``, or after such a layer).
     """
     rows = [layer_row(layer) for layer in problem.layers]
-    return [ext for ext, _ in walk_extents(rows, problem.ref_density)]
+    exponent = GEOMETRY_EXPONENTS[problem.geometry]
+    return [ext for ext, _ in walk_extents(rows, problem.ref_density, exponent)]
 
 
 def is_riemann_deck(problem: Problem) -> bool:

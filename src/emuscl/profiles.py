@@ -86,6 +86,7 @@ __all__ = [
     "table_profile",
     "table_layer_mass",
     "mass_edges_for_layer",
+    "radial_mass_edges",
 ]
 
 
@@ -511,6 +512,19 @@ def table_profile(
 # ---------------------------------------------------------------------------
 # mass edges
 # ---------------------------------------------------------------------------
+
+
+def radial_mass_edges(mu_edges, x, rho: float, exponent: int) -> np.ndarray:
+    """The mass edges of a uniform layer of density ``rho`` spanning ``x = (x0, x1)`` in
+    cylindrical (``exponent`` 1) or spherical (2) geometry, with its cells spaced in x as
+    the planar ``mu_edges`` (:func:`mass_edges_for_layer`) space them:
+    mu = mu_0 + rho (x^(n+1) - x0^(n+1))/(n+1)."""
+    mu_edges = np.asarray(mu_edges, dtype=float)
+    x0, x1 = float(x[0]), float(x[1])
+    x_edges = x0 + (mu_edges - mu_edges[0]) / rho
+    x_edges[-1] = x1
+    k = exponent + 1.0
+    return mu_edges[0] + rho * (x_edges ** k - x0 ** k) / k
 
 
 def mass_edges_for_layer(

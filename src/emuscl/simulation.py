@@ -29,10 +29,12 @@ from . import profiles
 from .deck import load_deck
 from .errors import InputError, InputWarning, NumericalFailure, RunLimitReached, package_version
 from .hydrostatic import hydrostatic_pressures
-from .problem import Bond, CJTaylorWave, Coordinate, ProbeSide, Problem, TableProfile
+from .problem import (
+    GEOMETRY_EXPONENTS, Bond, CJTaylorWave, Coordinate, ProbeSide, Problem, TableProfile,
+)
 from .scheme.diagnostics import cell_output
 from .scheme.grid import (
-    BC_NAMES, C_DM, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, F_PL, F_PR, F_TL, F_TR,
+    BC_NAMES, GEOMETRY_NAMES, C_DM, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, F_PL, F_PR, F_TL, F_TR,
     F_UL, F_UR, F_VL, F_VR, FAILED_NODE, N_DAMAGE, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
     STEP_DT_COLLAPSED,
     STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid, unbond_nodes,
@@ -76,7 +78,8 @@ class Setup:
         for index, layer in enumerate(problem.layers):
             material = problem.materials[layer.material]
             row = names.index(layer.material)
-            cells = self._layer_cells(layer, material, mu, problem.ref_density, index)
+            cells = self._layer_cells(layer, material, mu, problem.ref_density, index,
+                                      GEOMETRY_EXPONENTS[problem.geometry])
             if x_left is None:
                 x_left = cells.pop("x_left")
             else:
@@ -103,7 +106,8 @@ class Setup:
             self.params, np.concatenate(rows), np.concatenate(layer_ids), np.concatenate(dm),
             np.concatenate(V), np.concatenate(u), np.concatenate(E), np.concatenate(P),
             x_left, [BC_NAMES[left.kind], BC_NAMES[right.kind]], _bc_table(left), _bc_table(right),
-            tau=np.concatenate(tau), gravity=problem.gravity)
+            tau=np.concatenate(tau), gravity=problem.gravity,
+            geometry=GEOMETRY_NAMES[problem.geometry])
         self._open_gaps()
         unbond_nodes(self.grid, [first for (first, _), layer
                                  in zip(self.layer_nodes, problem.layers)
@@ -132,12 +136,14 @@ class Setup:
                 unbond_nodes(g, [node])
 
     @staticmethod
-    def _layer_cells(layer, material, mu_start, rho_ref, index) -> dict:
+    def _layer_cells(layer, material, mu_start, rho_ref, index, exponent=0) -> dict:
         if layer.state is not None:
             rho, u, p = layer.state.rho, layer.state.u, layer.state.p
             mu_edges = profiles.mass_edges_for_layer(
                 x=layer.x, r=layer.r, cells=layer.cells, grading=layer.grading, rho=rho,
                 rho_ref=rho_ref, mu_start=mu_start)
+            if exponent != 0 and layer.x is not None:
+                mu_edges = profiles.radial_mass_edges(mu_edges, layer.x, rho, exponent)
             k = layer.cells
             x_left = layer.x[0] if layer.x is not None else 0.0
             shear = layer.state.tau if layer.state.tau is not None else np.nan

@@ -65,6 +65,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--step-rule", choices=("paper", "godunov"),
                    help="the wave-speed bound of the step: paper = (5.10), dt <= cfl dr / "
                    "(2 max W); godunov = dt <= cfl dr / max W (overrides run.step_rule)")
+    p.add_argument("--geometry", choices=("planar", "cylindrical", "spherical"),
+                   help="planar, cylindrical or spherical symmetry; x is the radius off "
+                   "planar (overrides run.geometry)")
     p.add_argument("--plots", metavar="DIR", help="also write the standard plots to DIR")
     p.add_argument("--profiles", metavar="SEL", default=None,
                    help="with --plots: the frames with a profile plot: default (first, last "
@@ -113,7 +116,8 @@ def _run(args, output: Path, selection=None) -> int:
     from ..errors import NumericalFailure
     from ..simulation import CheckpointSchedule, Simulation
 
-    problem = load_deck(args.deck)
+    geometry = getattr(args, "geometry", None)
+    problem = load_deck(args.deck, {"run.geometry": geometry} if geometry else None)
     if args.refine:
         problem = problem.with_refine(args.refine)
     problem = problem.with_run(order=args.order, cfl=args.cfl,

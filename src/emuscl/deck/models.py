@@ -162,6 +162,13 @@ class RunModel(_Model):
         "dt <= cfl dr / (2 max W); \"godunov\" = dt <= cfl dr / max(|W_i+|, |W_(i+1)-|), "
         "no wave crosses a whole slab within the step (below)",
     )
+    geometry: Literal["planar", "cylindrical", "spherical"] = _f(
+        "planar",
+        description="the symmetry: planar (slabs), cylindrical or spherical (x is the "
+        "radius, the domain starts at x >= 0; a layer starting at x = 0 has the centre "
+        "there, with a left wall); fluids only off planar (docs/theory.md, \"Cylindrical "
+        "and spherical symmetry\")",
+    )
     frames: Frames = _f(
         default_factory=list,
         description="extra output times in (0, t_end): a list, `{ every = DT }` or "
@@ -170,7 +177,9 @@ class RunModel(_Model):
     )
     ref_density: float = _f(
         1.0,
-        description="rho_ref of the mass coordinate r = (1/rho_ref) int rho dx",
+        description="rho_ref of the mass coordinate r = m/rho_ref, m = int rho x^n dx the "
+        "mass per unit area (planar, n = 0), per radian and metre of length (cylindrical, "
+        "n = 1) or per steradian (spherical, n = 2); r is in m^(n+1)",
         unit="kg/m^3",
         gt=0,
         allow_inf_nan=False,

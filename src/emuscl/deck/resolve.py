@@ -25,7 +25,7 @@ from ..errors import InputError, InputWarning
 from ..files import UnreadableFile, read_text
 from ..problem import (
     PRESCRIBED, Bond, BoundaryKind, BoundarySpec, CJTaylorWave, Coordinate, LayerSpec, ProbeSide,
-    ProbeSpec, Problem, UniformState, layer_row, walk_extents,
+    GEOMETRY_EXPONENTS, ProbeSpec, Problem, UniformState, layer_row, walk_extents,
 )
 from .messages import (
     deck_state, fail, fmt, load_toml, not_a_deck, suggest, unknown_material_hint,
@@ -35,6 +35,7 @@ from .models import (
     BoundarySideModel, CJTaylorProfileModel, DeckModel, DerivedMaterialModel,
     FrameSpacingModel, RunModel, UniformProfileModel, control_character,
 )
+from .geometry import check_geometry
 from .overrides import apply_override, plain
 from .tables import check_increasing, read_csv, resolve_table_profile
 from .units import convert_deck_units
@@ -233,11 +234,11 @@ def _check_unbonded(i: int, name: str, material: mats.Material, before: list[Lay
                        "(remove bond)")
 
 
-def _check_contiguity(rows, rho_ref, src):
+def _check_contiguity(rows, rho_ref, src, exponent=0):
     """InputError unless each layer touches the one before or, given in ``x``, leaves a gap
     after it (an open vacuum at t = 0); an overlap is an error. Returns the x extents (or
     None) and each layer's gap before it (m)."""
-    walked = walk_extents(rows, rho_ref)
+    walked = walk_extents(rows, rho_ref, exponent)
     gaps = [0.0] * len(rows)
     for i in range(1, len(rows)):
         coord, a, b, _ = rows[i]
@@ -401,8 +402,11 @@ def _resolve(deck: DeckModel, src: str, base_dir: Path, deck_text: str) -> Probl
             bond=bond,
         ))
 
+    exponent = GEOMETRY_EXPONENTS[str(run.geometry)]
     extents, gaps = _check_contiguity([layer_row(layer) for layer in layers],
-                                      run.ref_density, src)
+                                      run.ref_density, src, exponent)
+    check_geometry(str(run.geometry), layers, extents, gaps, left, used, float(run.gravity),
+                   src)
     layers = [replace(layer, gap_before=gap) if gap > 0 else layer
               for layer, gap in zip(layers, gaps)]
 
@@ -458,4 +462,5 @@ def _resolve(deck: DeckModel, src: str, base_dir: Path, deck_text: str) -> Probl
         max_steps=run.max_steps,
         max_wall=run.max_wall,
         gravity=float(run.gravity),
+        geometry=str(run.geometry),
     )

@@ -1,0 +1,47 @@
+"""What a deck off planar geometry may hold (``[run] geometry``): the checks of
+docs/theory.md, "Cylindrical and spherical symmetry", each a one-line InputError naming
+the deck and the field."""
+
+from __future__ import annotations
+
+from .. import materials as mats
+from ..problem import BoundaryKind
+from .messages import fail, fmt
+
+
+def check_geometry(geometry: str, layers, extents, gaps, left, used, gravity: float,
+                   src: str) -> None:
+    """Refuse what the cylindrical and spherical scheme does not support: a domain
+    starting below x = 0, a centre (a first layer starting at x = 0) without a left
+    wall, solids (their hoop stresses are not modelled yet), gravity, gaps between
+    layers at t = 0 and non-uniform profiles."""
+    if geometry == "planar":
+        return
+    if gravity != 0.0:
+        raise fail(src, "run.gravity", f"gravity is planar only (run.geometry = "
+                   f"\"{geometry}\")")
+    for i, layer in enumerate(layers):
+        material = used[layer.material]
+        if mats.phase_code(material) == mats.SOLID:
+            raise fail(src, f"layers[{i}].material", f"'{layer.material}' is a "
+                       f"{material.model}: solids in {geometry} geometry need hoop stresses "
+                       "(fluids only off planar)")
+        if layer.profile is not None:
+            raise fail(src, f"layers[{i}].profile", f"only uniform states in {geometry} "
+                       "geometry")
+        if gaps[i] > 0.0:
+            raise fail(src, f"layers[{i}].x", f"a gap before a layer is planar only "
+                       f"(run.geometry = \"{geometry}\")")
+    first = layers[0]
+    x0 = first.x[0] if first.x is not None else 0.0
+    where = "layers[0].x" if first.x is not None else "layers[0].r"
+    if first.r is not None and first.r[0] != 0.0:
+        raise fail(src, where, f"in {geometry} geometry a first layer given in r starts at "
+                   f"the centre, r = 0 (got {fmt(first.r[0])}); give it in x")
+    if x0 < 0.0:
+        raise fail(src, where, f"x is the radius in {geometry} geometry: the domain starts "
+                   f"at x >= 0 (got {fmt(x0)} m)")
+    if x0 == 0.0 and left.kind != BoundaryKind.WALL:
+        raise fail(src, "boundary.left.type", f"the domain starts at the centre x = 0 "
+                   f"({geometry} geometry): the left boundary must be \"wall\" (got "
+                   f"\"{left.kind}\")")
