@@ -34,7 +34,7 @@ from .problem import (
 )
 from .scheme.diagnostics import cell_output
 from .scheme.grid import (
-    BC_NAMES, GEOMETRY_NAMES, C_DM, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, F_PL, F_PR, F_TL, F_TR,
+    BC_NAMES, BK_GEOMETRY, GEOMETRY_NAMES, GEOMETRY_PLANAR, C_DM, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, F_PL, F_PR, F_TL, F_TR,
     F_UL, F_UR, F_VL, F_VR, FAILED_NODE, N_DAMAGE, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
     STEP_DT_COLLAPSED,
     STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid, unbond_nodes,
@@ -377,7 +377,7 @@ class Simulation:
                              phase=g.params[g.cell_i[CI_ROW], mats.PHASE].astype(np.int8)),
             attrs=dict(title=problem.title, deck=problem.deck_text, emuscl_version=package_version(),
                        order=problem.order, cfl=problem.cfl, step_rule=problem.step_rule,
-                       t_end=problem.t_end, ref_density=problem.ref_density,
+                       geometry=problem.geometry, t_end=problem.t_end, ref_density=problem.ref_density,
                        materials=_material_table(problem)),
             probe_names=[p.name for p in problem.probes],
             layer_materials=[layer.material for layer in problem.layers])
@@ -393,7 +393,8 @@ class Simulation:
             next_frame=int(next_frame), n_frames=int(self._frames_written),
             n_steps=int(writer.n_steps), n_events=int(writer.n_events),
             order=int(self.problem.order), cfl=float(self.problem.cfl),
-            step_rule=int(self.settings.step_rule), n_cells=int(g.n_cells)))
+            step_rule=int(self.settings.step_rule), n_cells=int(g.n_cells),
+            geometry=int(g.bc_kind[BK_GEOMETRY])))
         self._write_xt_record(writer)
         self._last_checkpoint_wall = time.perf_counter()
 
@@ -410,9 +411,11 @@ class Simulation:
         g = self.grid
         if (int(ckpt["n_cells"]) != g.n_cells or int(ckpt["order"]) != self.problem.order
                 or float(ckpt["cfl"]) != self.problem.cfl
-                or int(ckpt.get("step_rule", STEP_RULES["paper"])) != self.settings.step_rule):
+                or int(ckpt.get("step_rule", STEP_RULES["paper"])) != self.settings.step_rule
+                or int(ckpt.get("geometry", GEOMETRY_PLANAR)) != int(g.bc_kind[BK_GEOMETRY])):
             raise InputError(f"{output}: --resume: the checkpoint was written with other "
-                             "settings (cells, order, cfl or step rule differ from this command's)")
+                             "settings (cells, order, cfl, step rule or geometry differ from "
+                             "this command's)")
         from .output import open_run
 
         with open_run(output) as stored:

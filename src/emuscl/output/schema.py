@@ -27,6 +27,20 @@ STEP_CHUNK = 1024
 EVENT_CHUNK = 1024
 TIME_CHUNK = 1024  # of the 1-D ``time`` coordinate
 
+# Global attribute: the run's symmetry, "planar", "cylindrical" or "spherical" (deck
+# run.geometry; files without it are planar). Off planar x is the radius and the mass
+# coordinate r = m/rho_ref is in m^(n+1), m the mass per unit area (n = 0), per radian
+# and metre (n = 1) or per steradian (n = 2); so are ``mass`` and ``momentum``.
+GEOMETRY_ATTR = "geometry"
+PLANAR = "planar"
+
+
+def run_geometry(attrs) -> str:
+    """The geometry of a run from its global attributes (a Dataset's ``attrs``)."""
+    value = attrs.get(GEOMETRY_ATTR, PLANAR)
+    return str(value) if value else PLANAR
+
+
 # Group attribute: 0 while a group is being written, 1 after (a torn group is detectable).
 COMPLETE_ATTR = "_emuscl_complete"
 

@@ -81,9 +81,13 @@ def _ref_density(ds):
     return value if math.isfinite(value) and value > 0.0 else None
 
 
-def _coordinate_note(ds) -> str:
+def _coordinate_note(ds, geometry: str = "planar") -> str:
     """What r means, for the axis label: r = (1 / rho_ref) * integral of rho dx, with
-    rho_ref; with rho_ref = 1 kg/m³ its value is the mass per area in kg/m²."""
+    rho_ref; with rho_ref = 1 kg/m³ its value is the mass per area in kg/m². Off planar
+    r = m / rho_ref with m the mass per radian and metre or per steradian."""
+    if geometry != "planar":
+        per = "per radian and metre" if geometry == "cylindrical" else "per steradian"
+        return f"mass {per} / ρ_ref"
     rho_ref = _ref_density(ds)
     if rho_ref is None:
         return "mass coordinate ∫ρ dx / ρ_ref"
@@ -94,9 +98,15 @@ def _coordinate_note(ds) -> str:
 
 
 def _coordinate_label(a, ds, coordinate: str, unit: str) -> None:
-    """``x (unit)``, or for r the label that says what r is (:func:`_coordinate_note`)."""
+    """``x (unit)`` (``radius x (unit)`` off planar), or for r the label that says what r
+    is (:func:`_coordinate_note`)."""
+    from ..output.schema import PLANAR, run_geometry
+
+    geometry = run_geometry(getattr(ds, "attrs", {}))
     if coordinate == "r":
-        a.set_xlabel(f"{_label(coordinate, unit)}: {_coordinate_note(ds)}")
+        a.set_xlabel(f"{_label(coordinate, unit)}: {_coordinate_note(ds, geometry)}")
+    elif geometry != PLANAR:
+        a.set_xlabel(f"radius {_label(coordinate, unit)}")
     else:
         a.set_xlabel(_label(coordinate, unit))
 
