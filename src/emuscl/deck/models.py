@@ -538,11 +538,13 @@ class LayerModel(_Model):
 
     material: str = _f(description="a built-in material or a name from [materials]")
     x: Optional[list[float]] = _f(
-        None, description="[x0, x1], extent at t = 0 (give x or r)", unit="m",
+        None, description="[x0, x1], extent at t = 0, the radius off planar (give x or r)",
+        unit="m",
         min_length=2, max_length=2,
     )
     r: Optional[list[float]] = _f(
-        None, description="[r0, r1] in the mass coordinate, r = (1/rho_ref) int rho dx "
+        None, description="[r0, r1] in the mass coordinate, r = m/rho_ref with m = int rho "
+        "x^n dx (n = 0 planar: r = (1/rho_ref) int rho dx; off planar r is in m^(n+1), below) "
         "(give x or r)", unit="m", min_length=2, max_length=2,
     )
     cells: int = _f(description="number of cells", ge=1)

@@ -163,7 +163,21 @@ _REFERENCE_SECTIONS: list[tuple[str, type[BaseModel], str]] = [
      "under both. Measured (docs/performance.md, \"Step rule\"): up to `cfl = 0.8` the "
      "Godunov rule is as accurate as the paper's; above it a velocity ripple of 1 % or more "
      "behind a gas shock does not shrink with N, and a deck with a gas layer is warned "
-     "about; solids and water stay clean to 1.0."),
+     "about; solids and water stay clean to 1.0.\n\n"
+     "`geometry` sets the symmetry. `\"planar\"` (the default) is the paper's slab geometry. "
+     "In `\"cylindrical\"` and `\"spherical\"` symmetry x is the radius, the area is "
+     "A(x) = x^n with n = 1 (cylindrical) or n = 2 (spherical), and the domain starts at "
+     "x >= 0; a first layer starting at x = 0 has the centre there and needs "
+     "`left = { type = \"wall\" }` (u = 0, zero area). The mass coordinate is the mass per "
+     "unit area (planar), per radian and metre of length (cylindrical) or per steradian "
+     "(spherical), dm = rho x^n dx, and in every geometry the deck's `r` is that mass over "
+     "`ref_density`: r = m / rho_ref, in m^(n+1) (m, m^2, m^3). A layer given in `r` has cells "
+     "of equal mass, its x following from x_(j+1)^(n+1) = x_j^(n+1) + (n+1) dm / rho (a "
+     "first layer in `r` starts at the centre, r0 = 0); a layer given in `x` has cells of "
+     "equal width in x. Off planar emuscl refuses (exit 2) solids (`solid`, "
+     "`mie_gruneisen`: their hoop stresses are not modelled yet), `gravity`, gaps between "
+     "layers at t = 0 and non-uniform profiles; the output's `geometry` attribute records "
+     "it (docs/theory.md, \"Cylindrical and spherical symmetry\")."),
     ("`run.frames` as a table", FrameSpacingModel,
      "Written inline: `frames = { count = 40 }` writes t = 0 and 40 frames t_end/40 apart "
      "(41 in all); `frames = { every = 1e-6 }` writes t = 0, 1e-6, 2e-6, ... and t_end. "
