@@ -14,7 +14,7 @@ from emuscl.errors import BAD_INPUT, OK
 from emuscl.scheme.diagnostics import total_energy
 from emuscl.scheme.driver import StepSettings, advance_to
 from emuscl.scheme.grid import (
-    BC_WALL, C_DM, C_P, C_U, C_V, GEOMETRY_SPHERICAL, N_XM, N_XP, build_grid,
+    BC_WALL, C_DM, C_P, C_U, C_V, GEOMETRY_CYLINDRICAL, GEOMETRY_SPHERICAL, N_XM, N_XP, build_grid,
 )
 from emuscl.simulation import Setup
 
@@ -122,21 +122,29 @@ def _pulse_exact(r, t):
     return ((r - t) * _pulse_g(r - t) - (-r - t) * _pulse_g(-r - t)) / r
 
 
-def _pulse_error(n):
-    """L1 error of p' at T_PULSE (the inward half has passed the centre), relative to
-    the amplitude."""
+def _pulse_run(n, geometry):
+    """The grid of the pulse on n cells of [0, LENGTH] between walls at T_PULSE (the
+    inward half has passed the centre)."""
     params = mats.pack([mats.IdealGas(gamma=GAMMA)])
     edges = np.linspace(0.0, LENGTH, n + 1)
     centres = 0.5 * (edges[1:] + edges[:-1])
     p = P0 + 2.0 * _pulse_g(centres)
     rho = (p / P0) ** (1.0 / GAMMA)
-    dm = rho * (edges[1:] ** 3 - edges[:-1] ** 3) / 3.0
+    k = geometry + 1
+    dm = rho * (edges[1:] ** k - edges[:-1] ** k) / k
     zero = np.zeros(n)
     grid = build_grid(params, zero.astype(int), zero.astype(int), dm, 1.0 / rho, zero, None, p,
                       0.0, [BC_WALL, BC_WALL], np.zeros((1, 2)), np.zeros((1, 2)),
-                      geometry=GEOMETRY_SPHERICAL)
+                      geometry=geometry)
     chunk, _ = advance_to(grid, T_PULSE, StepSettings(cfl=0.9, order=2, vacuum_epsilon=1e-9))
     assert chunk.status == 0
+    return grid
+
+
+def _pulse_error(n):
+    """L1 error of the spherical p' against the exact solution, relative to the
+    amplitude."""
+    grid = _pulse_run(n, GEOMETRY_SPHERICAL)
     error = grid.cell_f[C_P] - P0 - _pulse_exact(_centres(grid), T_PULSE)
     return np.sum(np.abs(error)) * LENGTH / n / (AMPLITUDE * P0)
 
@@ -145,6 +153,23 @@ def test_spherical_acoustic_pulse_is_second_order():
     errors = [_pulse_error(n) for n in (100, 200, 400)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(orders >= 1.8), (errors, orders)
+
+
+def test_cylindrical_acoustic_pulse_converges_at_second_order():
+    """The same pulse in cylindrical symmetry (no closed-form solution): the L1
+    differences of p' between N and 2N cells (the fine cells' mass-weighted pairs)
+    shrink at order >= 1.8 for N = 100, 200, 400."""
+    pressures = {}
+    for n in (100, 200, 400, 800):
+        grid = _pulse_run(n, GEOMETRY_CYLINDRICAL)
+        pressures[n] = (grid.cell_f[C_P] - P0) / (AMPLITUDE * P0), grid.cell_f[C_DM]
+    differences = []
+    for n in (100, 200, 400):
+        fine, dm = pressures[2 * n]
+        paired = (fine[0::2] * dm[0::2] + fine[1::2] * dm[1::2]) / (dm[0::2] + dm[1::2])
+        differences.append(np.sum(np.abs(pressures[n][0] - paired)) * LENGTH / n)
+    orders = np.log2(np.array(differences[:-1]) / np.array(differences[1:]))
+    assert np.all(orders >= 1.8), (differences, orders)
 
 
 BAD_DECKS = {

@@ -52,11 +52,12 @@ def local_mass(geometry, dm, x_left, x_right):
 
 
 @njit(**INLINE)
-def hoop_pressure(params, row, V, P, p_left, p_right):
-    """The cell's hoop pressure P_thetatheta over the step, given its state (V, P) at the
-    step's start and the time-averaged pressures <P> of its two nodes. For a fluid it is
-    its radial pressure: the mean of the two node values (second order on smooth data,
-    and exactly P when both are P, so a uniform state at rest stays at rest)."""
+def hoop_pressure(params, row, cell_f, j, p_left, p_right):
+    """Cell j's hoop pressure P_thetatheta over the step, from its state (``cell_f``, the
+    step's start; material row ``row``) and the time-averaged pressures <P> of its two
+    nodes. For a fluid it is its radial pressure: the mean of the two node values
+    (second order on smooth data, and exactly P when both are P, so a uniform state at
+    rest stays at rest; docs/theory.md measures the alternatives)."""
     return 0.5 * (p_left + p_right)
 
 

@@ -75,7 +75,7 @@ def updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left, u_right, 
                 updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight),
                 updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right, weight))
     x_left, x_right = cell_ends(node_f, j)
-    p_hoop = hoop_pressure(params, row, V, cell_f[C_P, j], p_left, p_right)
+    p_hoop = hoop_pressure(params, row, cell_f, j, p_left, p_right)
     return geometric_update(geometry, V, cell_f[C_U, j], cell_f[C_E, j], dt, cell_f[C_DM, j],
                             x_left, x_right, u_left, u_right, p_left, p_right, p_hoop)
 
