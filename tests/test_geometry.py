@@ -210,3 +210,30 @@ def test_geometry_option_and_run_file_attribute(tmp_path, capsys):
     with open_run(out) as ds:
         assert ds.attrs["geometry"] == "spherical"
         assert float(ds["x"][0, -1]) > 0.5
+
+
+def test_spherical_resume_is_bitwise_and_keeps_the_geometry(tmp_path, capsys):
+    """A spherical run stopped by --max-steps resumes from its checkpoint to the
+    uninterrupted run's final state bit for bit; resuming it as planar is refused."""
+    from emuscl.errors import NUMERICAL
+    from emuscl.output import open_run
+
+    deck = tmp_path / "ball.toml"
+    deck.write_text('title = "ball"\n[run]\nt_end = 0.3\ngeometry = "spherical"\n'
+                    '[boundary]\nleft = { type = "wall" }\n'
+                    '[[layers]]\nmaterial = "air"\nx = [0.0, 0.5]\ncells = 10\n'
+                    'state = { rho = 1.0, u = 0.0, p = 1.0 }\n'
+                    '[[layers]]\nmaterial = "air"\nx = [0.5, 1.0]\ncells = 10\n'
+                    'state = { rho = 0.125, u = 0.0, p = 0.1 }\n')
+    full, part = tmp_path / "full.nc", tmp_path / "part.nc"
+    assert cli.main(["run", str(deck), "-o", str(full), "--quiet"]) == OK
+    assert cli.main(["run", str(deck), "-o", str(part), "--quiet", "--checkpoint-every", "5",
+                     "--max-steps", "12"]) == NUMERICAL
+    assert cli.main(["run", str(deck), "-o", str(part), "--quiet", "--resume",
+                     "--geometry", "planar"]) == BAD_INPUT
+    assert "geometry" in capsys.readouterr().err
+    assert cli.main(["run", str(deck), "-o", str(part), "--quiet", "--resume"]) == OK
+    with open_run(full) as a, open_run(part) as b:
+        assert b.attrs["geometry"] == "spherical"
+        for name in ("x", "rho", "u", "p"):
+            assert np.array_equal(a[name][-1].values, b[name][-1].values)
