@@ -179,6 +179,10 @@ BAD_DECKS = {
                             'state = { rho = 1.0, u = 0.0, p = 1.0 }\n', "boundary.left.type"),
     "solid": ('[[layers]]\nmaterial = "steel"\nx = [0.1, 1.0]\ncells = 10\n'
               'state = { rho = 7800.01, u = 0.0, p = 1e5 }\n', "layers[0].material"),
+    "gap": ('[[layers]]\nmaterial = "air"\nx = [0.1, 0.5]\ncells = 10\n'
+            'state = { rho = 1.0, u = 0.0, p = 1.0 }\n[[layers]]\nmaterial = "air"\n'
+            'x = [0.6, 1.0]\ncells = 10\nstate = { rho = 1.0, u = 0.0, p = 1.0 }\n',
+            "layers[1].x"),
 }
 
 
@@ -193,6 +197,20 @@ def test_bad_radial_decks_exit_2(name, tmp_path, capsys):
     assert code == BAD_INPUT
     assert len(err) == 1 and str(deck) in err[0] and field in err[0], err
     assert not (tmp_path / "out.nc").exists()
+
+
+def test_layers_in_r_have_equal_mass_cells_and_radii_from_the_mass():
+    """In every geometry r = m/rho_ref: a spherical layer r = [0, 1/3] of rho = 1 is the
+    unit ball (mass 1/3 per steradian) in cells of equal mass; a layer after it in x
+    starts where it ends."""
+    data = _gas_deck("spherical", [{"material": "air", "r": [0.0, 1.0 / 3.0], "cells": 8,
+                                    "state": {"rho": 1.0, "u": 0.0, "p": 1.0}},
+                                   _layer((1.0, 2.0), 4, 1.0, 0.0, 1.0)])
+    grid = Setup(Deck.from_dict(data)).grid
+    dm = grid.cell_f[C_DM]
+    assert np.allclose(dm[:8], 1.0 / 24.0, rtol=1e-14)
+    assert np.allclose(grid.node_f[N_XM, :9], (np.arange(9) / 8.0) ** (1.0 / 3.0), rtol=1e-14)
+    assert np.allclose(grid.node_f[N_XM, 8:], [1.0, 1.25, 1.5, 1.75, 2.0], rtol=1e-14)
 
 
 def test_geometry_option_and_run_file_attribute(tmp_path, capsys):
