@@ -87,23 +87,24 @@ def test_closed_spherical_gas_conserves_mass_volume_and_energy():
     assert np.allclose(grid.cell_f[C_V] * grid.cell_f[C_DM], inner / 3.0, rtol=1e-11)
 
 
-def test_spherical_noh_plateau_and_shock():
+@pytest.mark.parametrize("geometry, n", [("cylindrical", 1), ("spherical", 2)])
+def test_noh_plateau_and_shock(geometry, n):
     """Noh's implosion (gamma = 5/3, rho = 1, u = -1, p = 1e-6, inflow u = -1 at x = 1),
-    100 cells, t = 0.6: the shock near r = 0.2, density near 64 behind it (below, near
-    the centre, the wall heating) and (1 + t/r)^2 ahead of it."""
-    data = _gas_deck("spherical", [_layer((0.0, 1.0), 100, 1.0, -1.0, 1e-6, "g53")],
+    100 cells, t = 0.6: the shock near r = 0.2, density near 4^(n+1) (16, 64) behind it
+    (below, near the centre, the wall heating) and (1 + t/r)^n ahead of it."""
+    data = _gas_deck(geometry, [_layer((0.0, 1.0), 100, 1.0, -1.0, 1e-6, "g53")],
                      right={"type": "velocity", "value": -1.0}, t_end=0.6,
                      materials={"g53": {"model": "gas", "gamma": 5.0 / 3.0}})
     grid, _ = _run(data)
     x = _centres(grid)
     rho = 1.0 / grid.cell_f[C_V]
     plateau = rho[(x > 0.1) & (x < 0.18)].mean()
-    assert 58.0 < plateau < 68.0
-    half = 0.5 * (plateau + 16.0)
+    assert abs(plateau / 4.0 ** (n + 1) - 1.0) < 0.08
+    half = 0.5 * (plateau + 4.0 ** n)
     shock = x[np.nonzero(rho > half)[0].max()]
     assert abs(shock - 0.2) < 0.015
     ahead = (x > 0.3) & (x < 0.9)
-    assert np.allclose(rho[ahead], (1.0 + 0.6 / x[ahead]) ** 2, rtol=0.01)
+    assert np.allclose(rho[ahead], (1.0 + 0.6 / x[ahead]) ** n, rtol=0.01)
 
 
 # The smooth pulse: p' = 2 G(r) at rest, G even, in air with c = 1; the exact linear
