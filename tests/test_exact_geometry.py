@@ -9,6 +9,7 @@ import pytest
 from scipy.integrate import quad
 
 from emuscl.verify.exact_noh import NohSolution
+from emuscl.verify.exact_pulse import AcousticPulse
 from emuscl.verify.exact_sedov import SedovSolution
 
 GAMMA_53 = 5.0 / 3.0
@@ -112,3 +113,35 @@ def test_sedov_energy_integral_matches_the_profiles(geometry):
 
     total = measure * quad(density, 0.0, radius, limit=200)[0]
     assert total == pytest.approx(energy, rel=1e-6)
+
+
+@pytest.mark.parametrize("geometry", ["planar", "spherical"])
+def test_acoustic_pulse_solves_linear_acoustics(geometry):
+    """The pulse starts at rest with p' = A b(r - r0) and satisfies rho0 u_t = -p'_r,
+    p'_t = -rho0 c² r^-n (r^n u)_r (central differences), through the centre."""
+    pulse = AcousticPulse(geometry, rho0=1.3, c=1.7, amplitude=1.0)
+    n = 2 if geometry == "spherical" else 0
+    r = np.linspace(0.05, 1.0, 40)
+    start = pulse.state(r, 0.0)
+    bump = np.where(np.abs(r - 0.4) < 0.2, (1.0 - ((r - 0.4) / 0.2) ** 2) ** 6, 0.0)
+    assert np.allclose(start["p"], bump, atol=1e-13)
+    assert np.allclose(start["u"], 0.0, atol=1e-13)
+    h = 1e-5
+    for t in (0.1, 0.4 / 1.7, 0.7 / 1.7):  # converging, at the centre, diverging
+        s = pulse.state(r, t)
+        dt = {k: (pulse.state(r, t + h)[k] - pulse.state(r, t - h)[k]) / (2 * h) for k in s}
+        dr = {k: (pulse.state(r + h, t)[k] - pulse.state(r - h, t)[k]) / (2 * h) for k in s}
+        assert np.allclose(1.3 * dt["u"], -dr["p"], atol=1e-5)
+        assert np.allclose(dt["p"], -1.3 * 1.7 ** 2 * (dr["u"] + n * s["u"] / r), atol=1e-4)
+        assert np.max(np.abs(s["p"])) > 0.1
+
+
+def test_spherical_pulse_is_regular_at_the_centre():
+    pulse = AcousticPulse("spherical", amplitude=1.0)
+    t = 0.4  # the pulse's centre reaches r = 0
+    small = pulse.state(np.array([1e-4, 2e-4]), t)
+    assert abs(small["u"][0]) < 1e-2 and small["u"][1] == pytest.approx(2 * small["u"][0],
+                                                                         rel=1e-2)
+    assert small["p"][0] == pytest.approx(small["p"][1], rel=1e-3)
+    averages = pulse.cell_averages(np.linspace(0.0, 1.0, 201), t)
+    assert np.all(np.isfinite(averages["p"])) and np.all(np.isfinite(averages["u"]))
