@@ -125,7 +125,8 @@ class SedovSolution:
         (f linear in lambda, g -> the value at LAMBDA_MIN scaled to zero, h constant)."""
         lam = np.clip(np.asarray(lam, dtype=float), 0.0, 1.0)
         inner = lam < LAMBDA_MIN
-        f, g, h, _ = self._ode.sol(np.where(inner, LAMBDA_MIN, lam))
+        values = self._ode.sol(np.where(inner, LAMBDA_MIN, lam).ravel())
+        f, g, h = (v.reshape(lam.shape) for v in values[:3])
         scale = np.where(inner, lam / LAMBDA_MIN, 1.0)
         return f * scale, np.where(inner, g * scale, g), h
 
