@@ -223,3 +223,32 @@ def probes_figure(ds, directory: Path, name: str, title: str | None = None,
                     label=label)
             ax.legend(loc="best", fontsize=7)
     return _save_figure(fig, directory, name)
+
+
+#: Line styles of :func:`exact_lines_figure`: cells (circles), exact (solid), others.
+_SERIES_STYLES = {
+    "cells": dict(color="black", ls="none", marker="o", ms=2.2, mfc="none", mew=0.6),
+    "cells_coarse": dict(color="0.55", ls="none", marker="s", ms=1.8, mfc="none", mew=0.5),
+    "exact": dict(color="black", ls="-", lw=1.0),
+    "line": dict(color="0.45", ls="--", lw=0.9),
+}
+
+
+def exact_lines_figure(panels, directory: Path, name: str, title: str) -> str:
+    """Panels of computed cell values over exact profiles, side by side. ``panels``: list
+    of (title, xlabel, ylabel, series) with series a list of (x, y, label, kind), kind
+    one of "cells", "cells_coarse", "exact", "line"."""
+    with plot_style() as plt:
+        n = len(panels)
+        fig, axes = plt.subplots(1, n, figsize=(PROFILE_WIDTH, 2.6), layout="constrained",
+                                 squeeze=False)
+        for ax, (label, xlabel, ylabel, series) in zip(axes.ravel(), panels):
+            for x, y, text, kind in series:
+                ax.plot(np.asarray(x), np.asarray(y), label=text, **_SERIES_STYLES[kind])
+            ax.set_title(label, fontsize=8)
+            ax.set_xlabel(xlabel, fontsize=8)
+            ax.set_ylabel(ylabel, fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.legend(loc="best", fontsize=6)
+        fig.suptitle(title, fontsize=9)
+    return _save_figure(fig, directory, name)

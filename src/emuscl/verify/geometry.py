@@ -240,3 +240,175 @@ def pulse_errors(cells: int, order: int, geometry: str = "spherical") -> dict:
                 L1_p=float(np.sum(np.abs(end["p"] - 1.0 - exact["p"]) * dx)) / PULSE_AMPLITUDE,
                 L1_u=float(np.sum(np.abs(end["u"] - exact["u"]) * dx)) / PULSE_AMPLITUDE,
                 t=end["t"], pulse=pulse)
+
+
+def _noh_checks(sec: Section, name: str, results: dict) -> None:
+    for (geometry, cells), m in results.items():
+        label = f"Noh {geometry}, {cells} cells"
+        sec.add(check(name, f"{label}: shock position", m["shock"], "within",
+                      (0.2, NOH_SHOCK_TOLERANCE), unit="m", digits=4))
+        sec.add(check(name, f"{label}: plateau density on {NOH_PLATEAU}",
+                      m["plateau"] / m["plateau_exact"] - 1.0, "within",
+                      (0.0, NOH_PLATEAU_TOLERANCE), digits=3,
+                      expectation=f"ρ = {m['plateau_exact']:g} within "
+                      f"{100 * NOH_PLATEAU_TOLERANCE:g} %",
+                      measured=f"{m['plateau']:.4g} ({100 * (m['plateau'] / m['plateau_exact'] - 1):+.2f} %)"))
+        sec.add(check(name, f"{label}: pre-shock density at x = {NOH_PRESHOCK_X}",
+                      m["preshock"] / m["preshock_exact"] - 1.0, "within",
+                      (0.0, NOH_PRESHOCK_TOLERANCE),
+                      expectation=f"(1 + t/r)^n = {m['preshock_exact']:.4g} within "
+                      f"{100 * NOH_PRESHOCK_TOLERANCE:g} %",
+                      measured=f"{m['preshock']:.4g} ({100 * (m['preshock'] / m['preshock_exact'] - 1):+.2f} %)"))
+        sec.add(check(name, f"{label}: the wall-heating dip ends before the plateau",
+                      m["dip_radius"], "<", NOH_PLATEAU[0], unit="m", digits=3,
+                      expectation=f"cells below {WALL_HEATING_FRACTION:g} of the plateau end "
+                      f"at r < {NOH_PLATEAU[0]:g} m"))
+
+
+def _noh_table(results: dict) -> list[str]:
+    rows = []
+    for (geometry, cells), m in results.items():
+        rows.append([geometry, cells, f"{m['shock']:.4f}", f"{m['plateau']:.3f}",
+                     f"{m['plateau_exact']:g}", f"{m['preshock']:.4f}",
+                     f"{m['preshock_exact']:.4g}", f"{m['rho_centre']:.3g}", m["dip_cells"],
+                     f"{m['dip_radius']:.4f}"])
+    return markdown_table(["geometry", "N", "shock (exact 0.2)", f"plateau ρ on {NOH_PLATEAU}",
+                           "exact", "ρ(0.5)", "exact", "ρ, cell at the centre",
+                           "dip (cells)", "dip ends at r (m)"], rows)
+
+
+def _pulse_rows(errors: dict) -> list[list]:
+    rows = []
+    for (geometry, order), res in errors.items():
+        ns = [r["cells"] for r in res]
+        orders_p = observed_orders(ns, [r["L1_p"] for r in res])
+        orders_u = observed_orders(ns, [r["L1_u"] for r in res])
+        for i, r in enumerate(res):
+            rows.append([geometry if i == 0 else "", order if i == 0 else "", r["cells"],
+                         format_value(r["L1_p"]), "" if i == 0 else f"{orders_p[i - 1]:.2f}",
+                         format_value(r["L1_u"]), "" if i == 0 else f"{orders_u[i - 1]:.2f}"])
+    return rows
+
+
+def geometry_study(directory: Path | None = None, figures: bool = True,
+                   pulse_cells=PULSE_CELLS) -> Section:
+    """Noh (cylindrical, spherical), Sedov-Taylor (spherical) and the acoustic pulse
+    (spherical, planar for comparison), checked and drawn."""
+    title = "Geometry: Noh, Sedov-Taylor, acoustic pulse"
+    sec = Section("geometry", title)
+    name = "geometry"
+    noh = {(g, n): noh_measure(g, n) for g in NOH_GEOMETRIES for n in NOH_CELLS}
+    _noh_checks(sec, name, noh)
+    sedov = {n: sedov_measure(n) for n in SEDOV_CELLS}
+    for n, m in sedov.items():
+        sec.add(check(name, f"Sedov-Taylor, {n} cells: shock radius", 100.0 * m["error"],
+                      "within", (0.0, 100.0 * SEDOV_RADIUS_TOLERANCE), unit="%",
+                      expectation=f"R = {m['radius']:.4f} m within "
+                      f"{100 * SEDOV_RADIUS_TOLERANCE:g} %"))
+        sec.add(check(name, f"Sedov-Taylor, {n} cells: L1(ρ) against the self-similar "
+                      "profile", m["L1_rho"], "<=", SEDOV_L1_BOUND, unit="kg/m²"))
+    l1 = [sedov[n]["L1_rho"] for n in SEDOV_CELLS]
+    sedov_order = observed_orders(list(SEDOV_CELLS), l1)[-1]
+    sec.add(check(name, "Sedov-Taylor: L1(ρ) falls with N", sedov_order, ">=", 0.5,
+                  expectation="observed order ≥ 0.5 (a shock: 1 at best)"))
+    pulse = {(g, o): [pulse_errors(n, o, g) for n in pulse_cells]
+             for g in ("spherical", "planar") for o in (1, 2)}
+    ns = list(pulse_cells)
+    for order, bound in ((2, PULSE_ORDER_2), (1, PULSE_ORDER_1)):
+        for q in ("p", "u"):
+            value = observed_orders(ns, [r[f"L1_{q}"] for r in pulse[("spherical", order)]])[-1]
+            relation = ">=" if order == 2 else "between"
+            sec.add(check(name, f"spherical acoustic pulse, order {order}: observed order "
+                          f"of L1({q}') {ns[-2]} → {ns[-1]}" if q == "p" else
+                          f"spherical acoustic pulse, order {order}: observed order of "
+                          f"L1(u) {ns[-2]} → {ns[-1]}", value, relation, bound, digits=3))
+    sec.data.update(noh=noh, sedov=sedov, pulse=pulse, sedov_order=sedov_order)
+    sedov_rows = [[n, f"{m['radius']:.4f}", f"{m['shock']:.4f}", f"{100 * m['error']:+.2f} %",
+                   f"{m['peak']:.3f}", format_value(m["L1_rho"])] for n, m in sedov.items()]
+    s = sedov[SEDOV_CELLS[-1]]
+    sec.body += _body(noh, sedov_rows, pulse, s)
+    if figures and directory is not None:
+        sec.figures += _figures(noh, sedov, pulse, directory)
+    return sec
+
+
+def _body(noh, sedov_rows, pulse, s) -> list[str]:
+    exact = s["exact"]
+    out = [
+        "Cylindrical and spherical symmetry (docs/theory.md): x is the radius, the centre a "
+        "wall at x = 0. Exact solutions written apart from the scheme "
+        "(`emuscl.verify.exact_noh`, `exact_sedov`, `exact_pulse`).", "",
+        f"**Noh's implosion** (γ = 5/3, ρ = 1, u = -1, p = {NOH_P0:g} on [0, 1], inflow "
+        f"u = -1 at x = 1, t = {NOH_T}): the shock at r = 0.2, ρ = 16 (cylindrical) / 64 "
+        "(spherical) behind it, (1 + t/r)^n in front (2.2 / 4.84 at x = 0.5). The shock "
+        "position is where ρ crosses the mean of the exact values on both sides of it; the "
+        f"plateau is the mean over {NOH_PLATEAU[0]:g} ≤ x ≤ {NOH_PLATEAU[1]:g}. *Wall "
+        "heating*: the cells next to the centre were shocked first, by a shock that had not "
+        "yet reached its similarity speed, and hold too much entropy and too little density "
+        f"(Noh 1987); the dip (cells below {WALL_HEATING_FRACTION:g} of the plateau) and the "
+        "centre cell's density are in the table, not in the plateau's mean.", ""]
+    out += _noh_table(noh)
+    out += ["", f"**Sedov-Taylor** (spherical, γ = {SEDOV_GAMMA}, ρ0 = {SEDOV_RHO0:g}, "
+            f"E = {SEDOV_ENERGY:g} J as pressure in the first {SEDOV_DEPOSIT_CELLS} cells, "
+            f"ambient p = {SEDOV_AMBIENT:g} Pa, t = {SEDOV_T}): ξ0 = {exact.xi0:.4f} "
+            f"(α = {exact.alpha:.4f}; the issue's ξ0 ≈ 1.15 is γ = 5/3's, 1.1517), "
+            f"R(t) = {s['radius']:.4f} m; behind the shock ρ = "
+            f"{s['jump']['rho']:.3g} ρ0, p(centre)/p(shock) = "
+            f"{exact.centre_pressure_ratio:.4f} (computed {s['p_centre'] / s['jump']['p']:.4f} "
+            f"at {SEDOV_CELLS[-1]} cells). The shock radius is where ρ crosses "
+            "(ρ0 + 6 ρ0)/2; L1(ρ) is over [0, 1] against the exact cell averages.", ""]
+    out += markdown_table(["N", "R exact (m)", "R computed (m)", "error", "peak ρ", "L1(ρ)"],
+                          sedov_rows)
+    out += ["", f"**Acoustic pulse** (γ = {PULSE_GAMMA}, ρ0 = p0 = 1, at rest, p' = "
+            f"{PULSE_AMPLITUDE:g} (1 - ((r - 0.4)/0.2)²)^6, run to c t = {PULSE_CT}: the "
+            "converging half has passed through the centre and diverges; the exact solution "
+            "is r p' = F(r - ct) - F(-r - ct)). L1 errors over x divided by the amplitude; "
+            "planar (a wall at x = 0) for comparison.", ""]
+    out += markdown_table(["geometry", "order", "N", "L1(p')/A (m)", "order", "L1(u)/A",
+                           "order"], _pulse_rows(pulse))
+    return out
+
+
+def _figures(noh, sedov, pulse, directory: Path) -> list:
+    from ..plot.verification import exact_lines_figure
+
+    coarse, fine = NOH_CELLS
+    r = np.linspace(1e-4, 1.0, 2000)
+    panels = []
+    for geometry in NOH_GEOMETRIES:
+        exact = noh[(geometry, fine)]["exact"].profiles(r, NOH_T)
+        panels.append((f"Noh, {geometry}", "r (m)", "ρ (kg/m³)", [
+            (noh[(geometry, coarse)]["x"], noh[(geometry, coarse)]["rho"], f"{coarse} cells",
+             "cells_coarse"),
+            (noh[(geometry, fine)]["x"], noh[(geometry, fine)]["rho"], f"{fine} cells", "cells"),
+            (r, exact["rho"], "exact", "exact")]))
+    figures = [Figure(exact_lines_figure(panels, directory, "geometry_noh.png",
+                                         f"Noh's implosion at t = {NOH_T}"),
+                      "Noh's implosion, cylindrical and spherical: density against the exact "
+                      "solution; the dip at the centre is the wall heating")]
+    s_coarse, s_fine = (sedov[n] for n in SEDOV_CELLS)
+    exact = s_fine["exact"].profiles(r, s_fine["t"], SEDOV_ENERGY, SEDOV_RHO0)
+    panels = [(f"Sedov-Taylor, {q}", "r (m)", unit, [
+        (s_coarse["x"], s_coarse[q], f"{SEDOV_CELLS[0]} cells", "cells_coarse"),
+        (s_fine["x"], s_fine[q], f"{SEDOV_CELLS[1]} cells", "cells"),
+        (r, exact[q], "self-similar", "exact")])
+        for q, unit in (("rho", "ρ (kg/m³)"), ("p", "p (Pa)"), ("u", "u (m/s)"))]
+    figures.append(Figure(exact_lines_figure(panels, directory, "geometry_sedov.png",
+                                             f"Sedov-Taylor blast wave (spherical, γ = "
+                                             f"{SEDOV_GAMMA}) at t = {SEDOV_T}"),
+                          "Sedov-Taylor blast wave: density, pressure and velocity against "
+                          "the self-similar solution"))
+    runs = pulse[("spherical", 2)]
+    first, last = runs[0], runs[-1]
+    rr = np.linspace(1e-3, PULSE_LENGTH, 1500)
+    state = last["pulse"].state(rr, last["t"])
+    panels = [(f"pulse, {q}", "r (m)", f"{q} / A", [
+        (first["x"], first[q] / PULSE_AMPLITUDE, f"{first['cells']} cells", "cells_coarse"),
+        (last["x"], last[q] / PULSE_AMPLITUDE, f"{last['cells']} cells", "cells"),
+        (rr, state[q] / PULSE_AMPLITUDE, "linear exact", "exact")]) for q in ("p", "u")]
+    figures.append(Figure(exact_lines_figure(panels, directory, "geometry_pulse.png",
+                                             "Spherical acoustic pulse after the centre "
+                                             "(order 2)"),
+                          "Spherical acoustic pulse after its passage through the centre: p' "
+                          "and u (order 2) against the linear exact solution"))
+    return figures
