@@ -12,7 +12,8 @@ On top of these norms sits the verification suite (:func:`run_suite`, ``emuscl v
 [--quick] [-o DIR]`` through :mod:`emuscl.cli.verify`): every Riemann problem of
 :data:`RIEMANN_CASES` at three or more resolutions and both orders, the smooth-wave order
 study, conservation audits, the gravity checks (a hydrostatic column at rest, the energy
-with its potential), the paper's Sections 6.2 and 6.3, Taylor's air-backed plate
+with its potential), cylindrical and spherical symmetry (Noh's implosion, the Sedov-Taylor
+blast wave, an acoustic pulse through the centre: :mod:`.geometry`), the paper's Sections 6.2 and 6.3, Taylor's air-backed plate
 against its closed form and the water-hammer and laminated-plate examples, each judged by
 :func:`check` against a stated expectation; :func:`write_report` writes ``report.md``
 and its PNG figures (drawn by :mod:`emuscl.plot.verification`). The exit code is 0 when
@@ -20,8 +21,10 @@ every check passes and 1 otherwise.
 
 Modules: :mod:`.waves` (simple waves), :mod:`.norms` (error norms, observed orders),
 :mod:`.cases` (the problems), :mod:`.checks` (checks, sections, formatting),
-:mod:`.convergence`, :mod:`.conservation`, :mod:`.gravity`, :mod:`.paper`,
-:mod:`.underwater` (the studies), :mod:`.report` (the suite and the Markdown report).
+:mod:`.convergence`, :mod:`.conservation`, :mod:`.gravity`, :mod:`.geometry`,
+:mod:`.paper`, :mod:`.underwater` (the studies; the exact solutions of the geometry study
+in :mod:`.exact_noh`, :mod:`.exact_sedov`, :mod:`.exact_pulse`), :mod:`.report` (the
+suite and the Markdown report).
 """
 
 from .cases import RIEMANN_CASES, RiemannCase, examples_dir, with_frames

@@ -67,14 +67,23 @@ PULSE_LENGTH = 1.5  # m: the outgoing half stays inside up to the end
 PULSE_CT = 0.7  # c t_end: the converging half has passed the centre (r0 = 0.4, w = 0.2)
 PULSE_CELLS = (150, 300, 600)
 
-#: Check bounds (measured values in the module's report section; docs/gallery.md).
-NOH_SHOCK_TOLERANCE = 0.01  # m, |R - 0.2|
-NOH_PLATEAU_TOLERANCE = 0.02  # relative
-NOH_PRESHOCK_TOLERANCE = 0.01  # relative
-SEDOV_RADIUS_TOLERANCE = 0.01  # relative
-SEDOV_L1_BOUND = 0.05  # kg/m^2: L1(rho) over [0, 1]
-PULSE_ORDER_2 = 1.8
-PULSE_ORDER_1 = (0.8, 1.3)
+#: Check bounds, each about twice the error measured at the coarser mesh (200 cells; the
+#: measured values are in docs/gallery.md, "Geometry"), far inside what a wrong geometric
+#: term would give (a planar-like compression puts the plateau at 4, the pre-shock
+#: density at 1; gamma = 5/3's xi0 moves the Sedov shock by 11 %).
+NOH_SHOCK_TOLERANCE = 0.005  # m, |R - 0.2|; measured 0.0028 (spherical, 200 cells)
+#: Relative plateau tolerance per geometry; measured -1.1 % and -3.8 % at 200 cells.
+NOH_PLATEAU_TOLERANCE = {"cylindrical": 0.02, "spherical": 0.05}
+#: The plateau error at 400 cells over the one at 200 (first order: 0.5, measured 0.49).
+NOH_PLATEAU_CONVERGENCE = 0.7
+NOH_PRESHOCK_TOLERANCE = 1e-3  # relative; measured 3e-5
+SEDOV_RADIUS_TOLERANCE = 0.006  # relative; measured 0.29 % at 200 cells
+SEDOV_L1_BOUND = 0.04  # kg/m^2: L1(rho) over [0, 1]; measured 0.020 at 200 cells
+SEDOV_L1_ORDER = 0.7  # measured 0.98
+PULSE_ORDER_2 = 1.8  # measured 2.07
+#: First order approaches 1 from below on these meshes (measured 0.70 then 0.80; planar
+#: 0.75 then 0.85).
+PULSE_ORDER_1 = (0.7, 1.2)
 
 _GAS = """
 [materials.gas]
@@ -110,10 +119,17 @@ def _deck(title, t_end, order, geometry, right, gamma, layers) -> str:
 
 
 def noh_problem(geometry: str, cells: int, order: int = 2):
-    """Noh's implosion on [0, 1] with ``cells`` cells in ``geometry``."""
+    """Noh's implosion in ``geometry`` with cells of width 1/``cells`` at t = 0.
+
+    The mesh is Lagrangian: the outer face moves in with the gas (a ``velocity``
+    boundary, u = -1), so the gas starts on [0, 1 + NOH_T] and its outer face is at
+    x = 1 at t = NOH_T: the gas on [0, 1] then is the gas of the Eulerian problem on
+    [0, 1] with inflow at x = 1."""
+    length = 1.0 + NOH_T
     text = _deck("Noh's implosion", NOH_T, order, geometry,
                  '{ type = "velocity", value = -1.0 }', NOH_GAMMA,
-                 [dict(x0=0.0, x1=1.0, cells=cells, rho=1.0, u=-1.0, p=NOH_P0)])
+                 [dict(x0=0.0, x1=length, cells=round(cells * length), rho=1.0, u=-1.0,
+                       p=NOH_P0)])
     return parse_deck(text, "noh (emuscl.verify)", Path.cwd())
 
 
@@ -247,22 +263,32 @@ def _noh_checks(sec: Section, name: str, results: dict) -> None:
         label = f"Noh {geometry}, {cells} cells"
         sec.add(check(name, f"{label}: shock position", m["shock"], "within",
                       (0.2, NOH_SHOCK_TOLERANCE), unit="m", digits=4))
+        tolerance = NOH_PLATEAU_TOLERANCE[geometry]
         sec.add(check(name, f"{label}: plateau density on {NOH_PLATEAU}",
                       m["plateau"] / m["plateau_exact"] - 1.0, "within",
-                      (0.0, NOH_PLATEAU_TOLERANCE), digits=3,
-                      expectation=f"ρ = {m['plateau_exact']:g} within "
-                      f"{100 * NOH_PLATEAU_TOLERANCE:g} %",
+                      (0.0, tolerance), digits=3,
+                      expectation=f"ρ = {m['plateau_exact']:g} within {100 * tolerance:g} %",
                       measured=f"{m['plateau']:.4g} ({100 * (m['plateau'] / m['plateau_exact'] - 1):+.2f} %)"))
         sec.add(check(name, f"{label}: pre-shock density at x = {NOH_PRESHOCK_X}",
                       m["preshock"] / m["preshock_exact"] - 1.0, "within",
                       (0.0, NOH_PRESHOCK_TOLERANCE),
                       expectation=f"(1 + t/r)^n = {m['preshock_exact']:.4g} within "
                       f"{100 * NOH_PRESHOCK_TOLERANCE:g} %",
-                      measured=f"{m['preshock']:.4g} ({100 * (m['preshock'] / m['preshock_exact'] - 1):+.2f} %)"))
+                      measured=f"{m['preshock']:.6g} ({100 * (m['preshock'] / m['preshock_exact'] - 1):+.4f} %)"))
         sec.add(check(name, f"{label}: the wall-heating dip ends before the plateau",
                       m["dip_radius"], "<", NOH_PLATEAU[0], unit="m", digits=3,
                       expectation=f"cells below {WALL_HEATING_FRACTION:g} of the plateau end "
                       f"at r < {NOH_PLATEAU[0]:g} m"))
+    coarse, fine = NOH_CELLS
+    for geometry in NOH_GEOMETRIES:
+        if (geometry, coarse) not in results or (geometry, fine) not in results:
+            continue
+        errors = [abs(results[(geometry, n)]["plateau"] / results[(geometry, n)]["plateau_exact"]
+                      - 1.0) for n in (coarse, fine)]
+        sec.add(check(name, f"Noh {geometry}: the plateau error falls with N",
+                      errors[1] / errors[0], "<=", NOH_PLATEAU_CONVERGENCE,
+                      expectation=f"error at {fine} cells ≤ {NOH_PLATEAU_CONVERGENCE:g} of the "
+                      f"error at {coarse}"))
 
 
 def _noh_table(results: dict) -> list[str]:
@@ -309,8 +335,8 @@ def geometry_study(directory: Path | None = None, figures: bool = True,
                       "profile", m["L1_rho"], "<=", SEDOV_L1_BOUND, unit="kg/m²"))
     l1 = [sedov[n]["L1_rho"] for n in SEDOV_CELLS]
     sedov_order = observed_orders(list(SEDOV_CELLS), l1)[-1]
-    sec.add(check(name, "Sedov-Taylor: L1(ρ) falls with N", sedov_order, ">=", 0.5,
-                  expectation="observed order ≥ 0.5 (a shock: 1 at best)"))
+    sec.add(check(name, "Sedov-Taylor: L1(ρ) falls with N", sedov_order, ">=", SEDOV_L1_ORDER,
+                  expectation=f"observed order ≥ {SEDOV_L1_ORDER:g} (a shock: 1 at best)"))
     pulse = {(g, o): [pulse_errors(n, o, g) for n in pulse_cells]
              for g in ("spherical", "planar") for o in (1, 2)}
     ns = list(pulse_cells)
@@ -402,7 +428,7 @@ def _figures(noh, sedov, pulse, directory: Path) -> list:
     first, last = runs[0], runs[-1]
     rr = np.linspace(1e-3, PULSE_LENGTH, 1500)
     state = last["pulse"].state(rr, last["t"])
-    panels = [(f"pulse, {q}", "r (m)", f"{q} / A", [
+    panels = [(f"pulse, {q}" + "'" * (q == "p"), "r (m)", f"{q}" + "'" * (q == "p") + " / A", [
         (first["x"], first[q] / PULSE_AMPLITUDE, f"{first['cells']} cells", "cells_coarse"),
         (last["x"], last[q] / PULSE_AMPLITUDE, f"{last['cells']} cells", "cells"),
         (rr, state[q] / PULSE_AMPLITUDE, "linear exact", "exact")]) for q in ("p", "u")]

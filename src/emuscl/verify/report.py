@@ -21,6 +21,7 @@ from .cases import RIEMANN_CASES, case_title, examples_dir
 from .checks import Check, Section, exit_code, format_value, markdown_table
 from .conservation import conservation_audits
 from .convergence import riemann_study, smooth_study
+from .geometry import geometry_study
 from .gravity import gravity_study
 from .mgrstudy import mgr_study
 from .paper import section_62, section_63
@@ -125,6 +126,8 @@ def run_suite(directory, quick: bool = False, log=None) -> SuiteResult:
     run("conservation", "Conservation audits", conservation_audits, examples)
     run("mie_gruneisen", "Mie-Grueneisen solids", mgr_study, quick)
     run("gravity", "Gravity: hydrostatic column and energy", gravity_study)
+    run("geometry", "Geometry: Noh, Sedov-Taylor, acoustic pulse", geometry_study, directory,
+        figures=not quick)
     run("section_6_2", "Section 6.2: water-rock-air (Fig. 8)", section_62, examples, directory,
         xt=not quick)
     run("section_6_3", "Section 6.3: explosion-steel-water-gas (Fig. 10)", section_63, examples,
