@@ -6,14 +6,15 @@ Every run is a deck (``[run] geometry``, x the radius, the centre a ``wall`` at 
 stepped to its end without output; the measurements read the cells at the end:
 
 * Noh (gamma = 5/3, rho = 1, u = -1, p = 1e-6 on [0, 1], inflow u = -1 at x = 1,
-  t = 0.6): the shock position (where the density crosses the mean of its exact values
+  t = 0.6; on the Lagrangian mesh the gas starts on [0, 1.6], :func:`noh_problem`):
+  the shock position (where the density crosses the mean of its exact values
   on both sides), the plateau density between :data:`NOH_PLATEAU` (clear of the wall
   heating next to the centre and of the shock), the density at x = 0.5, and the extent
   of the wall-heating dip (the cells next to the centre below 0.9 of the plateau);
 * Sedov-Taylor (spherical, gamma = 1.4, rho0 = 1, E = 1 deposited as pressure in the
   first :data:`SEDOV_DEPOSIT_CELLS` cells, ambient pressure :data:`SEDOV_AMBIENT`):
-  the shock radius against ``R(t) = xi0 (E t² / rho0)^(1/5)`` and the L1 error of the
-  density against the exact cell averages;
+  the shock radius against ``R(t) = xi0 (E t² / rho0)^(1/5)``, the L1 error of the
+  density against the exact cell averages and the pressure at the centre;
 * the acoustic pulse (gamma = 1.4, rho0 = p0 = 1, amplitude :data:`PULSE_AMPLITUDE` p0,
   at rest at t = 0, one layer per cell carrying the exact cell averages) after it has
   passed through the centre: L1 errors of p' and u and their observed orders.
@@ -80,6 +81,8 @@ NOH_PRESHOCK_TOLERANCE = 1e-3  # relative; measured 3e-5
 SEDOV_RADIUS_TOLERANCE = 0.006  # relative; measured 0.29 % at 200 cells
 SEDOV_L1_BOUND = 0.04  # kg/m^2: L1(rho) over [0, 1]; measured 0.020 at 200 cells
 SEDOV_L1_ORDER = 0.7  # measured 0.98
+#: p(centre) / p(behind the shock) against the exact 0.3655; measured -0.8 % at 200 cells.
+SEDOV_CENTRE_TOLERANCE = 0.02
 PULSE_ORDER_2 = 1.8  # measured 2.07
 #: First order approaches 1 from below on these meshes (measured 0.70 then 0.80; planar
 #: 0.75 then 0.85).
@@ -333,6 +336,12 @@ def geometry_study(directory: Path | None = None, figures: bool = True,
                       f"{100 * SEDOV_RADIUS_TOLERANCE:g} %"))
         sec.add(check(name, f"Sedov-Taylor, {n} cells: L1(ρ) against the self-similar "
                       "profile", m["L1_rho"], "<=", SEDOV_L1_BOUND, unit="kg/m²"))
+        ratio = m["p_centre"] / m["jump"]["p"]
+        exact_ratio = m["exact"].centre_pressure_ratio
+        sec.add(check(name, f"Sedov-Taylor, {n} cells: p(centre) / p(shock)",
+                      ratio / exact_ratio - 1.0, "within", (0.0, SEDOV_CENTRE_TOLERANCE),
+                      expectation=f"{exact_ratio:.4f} within {100 * SEDOV_CENTRE_TOLERANCE:g} %",
+                      measured=f"{ratio:.4f} ({100 * (ratio / exact_ratio - 1):+.2f} %)"))
     l1 = [sedov[n]["L1_rho"] for n in SEDOV_CELLS]
     sedov_order = observed_orders(list(SEDOV_CELLS), l1)[-1]
     sec.add(check(name, "Sedov-Taylor: L1(ρ) falls with N", sedov_order, ">=", SEDOV_L1_ORDER,
