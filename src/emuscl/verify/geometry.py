@@ -374,7 +374,9 @@ def _body(noh, sedov_rows, pulse, s) -> list[str]:
         "wall at x = 0. Exact solutions written apart from the scheme "
         "(`emuscl.verify.exact_noh`, `exact_sedov`, `exact_pulse`).", "",
         f"**Noh's implosion** (γ = 5/3, ρ = 1, u = -1, p = {NOH_P0:g} on [0, 1], inflow "
-        f"u = -1 at x = 1, t = {NOH_T}): the shock at r = 0.2, ρ = 16 (cylindrical) / 64 "
+        f"u = -1 at x = 1, t = {NOH_T}; on the Lagrangian mesh the gas starts on "
+        f"[0, {1 + NOH_T:g}] in cells of width 1/N and its outer face, a velocity boundary, "
+        f"reaches x = 1 at t = {NOH_T}): the shock at r = 0.2, ρ = 16 (cylindrical) / 64 "
         "(spherical) behind it, (1 + t/r)^n in front (2.2 / 4.84 at x = 0.5). The shock "
         "position is where ρ crosses the mean of the exact values on both sides of it; the "
         f"plateau is the mean over {NOH_PLATEAU[0]:g} ≤ x ≤ {NOH_PLATEAU[1]:g}. *Wall "
