@@ -37,7 +37,15 @@ C_SP       dP        (5.2c)      Pa           new_slopes, cell_faces  cell_faces
 C_HG       g dm/2    theory.md   Pa           build_grid only         cell_faces, new_slopes,
                      "Gravity"                                        update_cells, violation,
                                                                       total_energy
+C_TAU_TZ   tau_tz    theory.md   Pa           update_cells            update_cells, hoop
+                     "Solids in                  (cylindrical solids)    pressure, cell_output
+                     cylindrical
+                     ..."
 =========  ========  ==========  ===========  ======================  ===========================
+
+C_TAU_TZ is the shear of the hoop-axial plane (P_zz - P_tt)/2 of a solid in a cylinder
+(plane strain): with tau it makes the full deviator (:mod:`emuscl.deviator`). It is 0 in
+planar and spherical runs, where the deviator is uniaxial, and for fluids.
 
 E is the total specific energy e + u^2/2 (for the paper's solid and water only u^2/2
 matters: their pressure follows from V and tau; a Mie-Grueneisen solid's stress follows
@@ -127,8 +135,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-(C_V, C_U, C_E, C_P, C_TAU, C_DM, C_SV, C_SU, C_SP, C_HG) = range(10)
-N_CELL_F = 10
+(C_V, C_U, C_E, C_P, C_TAU, C_DM, C_SV, C_SU, C_SP, C_HG, C_TAU_TZ) = range(11)
+N_CELL_F = 11
 CI_ROW, CI_LAYER = range(2)
 N_CELL_I = 2
 
