@@ -22,6 +22,7 @@ def test_planar_run_is_bitwise_unchanged(name):
     grid, steps = digests.run_deck(digests.DECKS[name])
     assert steps == STORED[name]["steps"]
     assert digests.digest(grid) == STORED[name]["digest"]
+    assert not grid.cell_f[digests.MAIN_CELL_ROWS:].any()  # rows added since: 0 in planar
 
 
 def test_the_digest_decks_open_vacuums():

@@ -75,10 +75,16 @@ def run_deck(data: dict):
     return grid, steps
 
 
+#: Cell float rows of main's grid when the digests were stored; rows added since (the
+#: cylindrical hoop shear C_TAU_TZ, ...) come after them and must stay 0 in planar runs
+#: (tests/test_planar_bitwise.py checks that).
+MAIN_CELL_ROWS = 10
+
+
 def digest(grid) -> str:
-    """sha256 of the final cell and node arrays."""
+    """sha256 of the final cell and node arrays (the cell rows main had)."""
     h = hashlib.sha256()
-    for a in (grid.cell_f, grid.cell_i, grid.node_f, grid.node_i):
+    for a in (grid.cell_f[:MAIN_CELL_ROWS], grid.cell_i, grid.node_f, grid.node_i):
         h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()
 
