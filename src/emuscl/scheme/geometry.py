@@ -14,10 +14,14 @@ the step); for fluids it is the radial pressure.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
-from ..jit import INLINE
-from .grid import GEOMETRY_CYLINDRICAL, GEOMETRY_PLANAR, N_XM, N_XP
+from ..deviator import deviator_update, hoop_pressure as stress_hoop_pressure, hoop_strain
+from ..jit import INLINE, JIT
+from ..materials import PHASE, SHEAR_G, SOLID, YIELD_Y
+from .grid import C_DM, C_TAU, C_TAU_TZ, C_V, GEOMETRY_CYLINDRICAL, GEOMETRY_PLANAR, N_XM, N_XP
 
 
 @njit(**INLINE)
@@ -52,12 +56,51 @@ def local_mass(geometry, dm, x_left, x_right):
 
 
 @njit(**INLINE)
-def hoop_pressure(params, row, V, P, p_left, p_right):
-    """The cell's hoop pressure P_thetatheta over the step, given its state (V, P) at the
-    step's start and the time-averaged pressures <P> of its two nodes. For a fluid it is
-    its radial pressure: the mean of the two node values (second order on smooth data,
-    and exactly P when both are P, so a uniform state at rest stays at rest)."""
-    return 0.5 * (p_left + p_right)
+def geometric_volume(geometry, V, dt, dm, x_left, x_right, u_left, u_right):
+    """(V', Abar_L, Abar_R): the cell's volume after the step, V' = V + (dt/dm) (Abar_R
+    <u>_R - Abar_L <u>_L), and the step-averaged node areas (:func:`mean_area`)."""
+    a_left = mean_area(geometry, x_left, x_left + u_left * dt)
+    a_right = mean_area(geometry, x_right, x_right + u_right * dt)
+    return V + (dt / dm) * (a_right * u_right - a_left * u_left), a_left, a_right
+
+
+@njit(**INLINE)
+def cell_hoop_strain(dt, x_left, x_right, u_left, u_right):
+    """d ln x of a cell over the step, its ends moving by dt <u> (5.7)
+    (:func:`emuscl.deviator.hoop_strain`)."""
+    return hoop_strain(x_left, x_right, x_left + u_left * dt, x_right + u_right * dt)
+
+
+@njit(**JIT)
+def step_deviator(params, row, cell_f, j, geometry, dt, x_left, x_right, u_left, u_right):
+    """(tau, tau_tz) of solid cell j at the end of the step: Hooke's law with its volume
+    strain (from :func:`geometric_volume`) and hoop strain, then the Mises return
+    (:func:`emuscl.deviator.deviator_update`; docs/theory.md, "Solids in cylindrical and
+    spherical symmetry")."""
+    V = cell_f[C_V, j]
+    V_new = geometric_volume(geometry, V, dt, cell_f[C_DM, j], x_left, x_right, u_left,
+                             u_right)[0]
+    return deviator_update(params[row, SHEAR_G], params[row, YIELD_Y], cell_f[C_TAU, j],
+                           cell_f[C_TAU_TZ, j], math.log(V_new / V),
+                           cell_hoop_strain(dt, x_left, x_right, u_left, u_right), geometry)
+
+
+@njit(**INLINE)
+def hoop_pressure(params, row, cell_f, j, geometry, dt, x_left, x_right, u_left, u_right,
+                  p_left, p_right):
+    """The cell's hoop pressure P_thetatheta over the step, given the time-averaged
+    pressures <P> of its two nodes: their mean is the radial stress (second order on
+    smooth data, and exactly P when both are P, so a uniform state at rest stays at
+    rest). A fluid's hoop pressure is that radial pressure; a solid's is P_rr - (2 tau +
+    tau_tz) with the shear the mean of its values at the start and the end of the step
+    (:func:`step_deviator`, explicit: the deviator follows from the node motion alone)."""
+    p_radial = 0.5 * (p_left + p_right)
+    if int(params[row, PHASE]) != SOLID:
+        return p_radial
+    tau_new, tau_tz_new = step_deviator(params, row, cell_f, j, geometry, dt, x_left, x_right,
+                                        u_left, u_right)
+    return stress_hoop_pressure(p_radial, 0.5 * (cell_f[C_TAU, j] + tau_new),
+                                0.5 * (cell_f[C_TAU_TZ, j] + tau_tz_new))
 
 
 @njit(**INLINE)
@@ -74,9 +117,8 @@ def geometric_update(geometry, V, u, E, dt, dm, x_left, x_right, u_left, u_right
     V' dm is the geometric volume between the new nodes, and the sum of dm E' is
     conserved between walls; the momentum form is that of docs/theory.md."""
     lam = dt / dm
-    a_left = mean_area(geometry, x_left, x_left + u_left * dt)
-    a_right = mean_area(geometry, x_right, x_right + u_right * dt)
-    V_new = V + lam * (a_right * u_right - a_left * u_left)
+    V_new, a_left, a_right = geometric_volume(geometry, V, dt, dm, x_left, x_right, u_left,
+                                              u_right)
     u_new = u - lam * (a_right * (p_right - p_hoop) - a_left * (p_left - p_hoop))
     E_new = E - lam * (a_right * p_right * u_right - a_left * p_left * u_left)
     return V_new, u_new, E_new

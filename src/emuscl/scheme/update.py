@@ -13,10 +13,11 @@ from numba import njit, prange
 
 from ..eos import cell_pressure, gas_energy, gas_isentropic_pressure
 from ..jit import INLINE, JIT, loop_kernels
-from ..materials import GAS, PHASE
-from .geometry import cell_ends, geometric_update, hoop_pressure
+from ..deviator import solid_stress_update
+from ..materials import GAS, PHASE, SOLID
+from .geometry import cell_ends, cell_hoop_strain, geometric_update, hoop_pressure
 from .grid import (
-    GEOMETRY_PLANAR, C_DM, C_E, C_HG, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, FAILED_CELL, N_AVG_P,
+    GEOMETRY_CYLINDRICAL, GEOMETRY_PLANAR, C_DM, C_E, C_HG, C_P, C_TAU, C_TAU_TZ, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, FAILED_CELL, N_AVG_P,
     N_AVG_U_MINUS, N_AVG_U_PLUS, STEP_NONFINITE, STEP_OK,
 )
 
@@ -75,7 +76,8 @@ def updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left, u_right, 
                 updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight),
                 updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right, weight))
     x_left, x_right = cell_ends(node_f, j)
-    p_hoop = hoop_pressure(params, row, V, cell_f[C_P, j], p_left, p_right)
+    p_hoop = hoop_pressure(params, row, cell_f, j, geometry, dt, x_left, x_right, u_left,
+                           u_right, p_left, p_right)
     return geometric_update(geometry, V, cell_f[C_U, j], cell_f[C_E, j], dt, cell_f[C_DM, j],
                             x_left, x_right, u_left, u_right, p_left, p_right, p_hoop)
 
@@ -102,6 +104,7 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags, geometry):
         p_left = node_f[N_AVG_P, j]
         p_right = node_f[N_AVG_P, j + 1]
         V_old = cell_f[C_V, j]
+        tau_tz_new = 0.0
         V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
                                            u_right, p_left, p_right)
         if is_free_gas_border(params, row, p_left, p_right):
@@ -110,9 +113,14 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags, geometry):
             P_new = gas_isentropic_pressure(params, row, V_old, cell_f[C_P, j], V_new)
             E_new = gas_energy(params, row, V_new, u_new, P_new)
             tau_new = 0.0
-        else:
+        elif geometry == GEOMETRY_PLANAR or int(params[row, PHASE]) != SOLID:
             P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new,
                                            E_new)
+        else:
+            x_left, x_right = cell_ends(node_f, j)
+            P_new, tau_new, tau_tz_new = solid_stress_update(
+                params, row, V_old, cell_f[C_TAU, j], cell_f[C_TAU_TZ, j], V_new, u_new, E_new,
+                cell_hoop_strain(dt, x_left, x_right, u_left, u_right), geometry)
         if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
             flags[j] = 1
             failed += 1
@@ -123,6 +131,8 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags, geometry):
         cell_f[C_E, j] = E_new
         cell_f[C_P, j] = P_new
         cell_f[C_TAU, j] = tau_new
+        if geometry == GEOMETRY_CYLINDRICAL:
+            cell_f[C_TAU_TZ, j] = tau_tz_new
     if failed > 0:
         return _first_flagged(flags, diag)
     return STEP_OK
