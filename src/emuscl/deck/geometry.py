@@ -4,7 +4,6 @@ the deck and the field."""
 
 from __future__ import annotations
 
-from .. import materials as mats
 from ..problem import BoundaryKind
 from .messages import fail, fmt
 
@@ -13,19 +12,15 @@ def check_geometry(geometry: str, layers, extents, gaps, left, used, gravity: fl
                    src: str) -> None:
     """Refuse what the cylindrical and spherical scheme does not support: a domain
     starting below x = 0, a centre (a first layer starting at x = 0) without a left
-    wall, solids (their hoop stresses are not modelled yet), gravity, gaps between
-    layers at t = 0 and non-uniform profiles."""
+    wall, gravity, gaps between layers at t = 0 and non-uniform profiles. Solids are
+    admitted: their deviator has radial and hoop components off planar (docs/theory.md,
+    "Solids in cylindrical and spherical symmetry")."""
     if geometry == "planar":
         return
     if gravity != 0.0:
         raise fail(src, "run.gravity", f"gravity is planar only (run.geometry = "
                    f"\"{geometry}\")")
     for i, layer in enumerate(layers):
-        material = used[layer.material]
-        if mats.phase_code(material) == mats.SOLID:
-            raise fail(src, f"layers[{i}].material", f"'{layer.material}' is a "
-                       f"{material.model}: solids in {geometry} geometry need hoop stresses "
-                       "(fluids only off planar)")
         if layer.profile is not None:
             raise fail(src, f"layers[{i}].profile", f"only uniform states in {geometry} "
                        "geometry")
