@@ -33,7 +33,7 @@ from ..riemann.grp import (
 from ..riemann.wavecurves import side_state
 from .events import record_event
 from .fracture import node_threshold
-from .geometry import area, border_velocity_source, pressure_source
+from .geometry import area, border_pressure_source, border_velocity_source, side_shear
 from .grid import (
     BC_PRESSURE, BC_TRANSMISSIVE, BC_VACUUM, C_DM, GEOMETRY_PLANAR, C_SP, C_SU, CAUSE_RIEMANN, CI_ROW,
     EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_TL, F_TR, F_UL, F_UR, F_VL, F_VR, N_CM, N_CP,
@@ -172,17 +172,21 @@ def _boundary_derivatives(order, mode, separated, grp_row, du_dr, dp_dr, sign, p
 
 @njit(**INLINE)
 def _geometric_sources(geometry, mode, separated, sign, x, c_star, v_star, u_mat, ut_mat,
-                       pt_mat, ut_out):
+                       pt_mat, ut_out, shear_g, hoop_shear):
     """(du/dt of the material's border, dP/dt, du/dt of the outer side) of a boundary
-    node with the geometric source of the pressure equation: at a prescribed velocity
-    the side's relation P_t -+ Z u_t = planar + S moves P_t by S; where the pressure is
-    held (free border, pressure boundary) it moves u_t
+    node with the geometric sources (that of the pressure equation and, for a solid
+    with shear modulus ``shear_g`` and radial-hoop difference ``hoop_shear``, the hoop
+    acceleration): at a prescribed velocity they move P_t
+    (:func:`emuscl.scheme.geometry.border_pressure_source`); where the pressure is held
+    (free border, pressure boundary) they move u_t
     (:func:`emuscl.scheme.geometry.border_velocity_source`). Transmissive ends stay
     without derivatives."""
     if mode == BORDER_VELOCITY:
-        pt_mat += pressure_source(geometry, c_star, v_star, u_mat, x)
+        pt_mat += border_pressure_source(geometry, x, c_star, v_star, u_mat, sign, shear_g,
+                                         hoop_shear)
     elif mode == BORDER_FREE or mode == BORDER_PRESSURE:
-        ut_mat += border_velocity_source(geometry, x, c_star, v_star, u_mat, sign)
+        ut_mat += border_velocity_source(geometry, x, c_star, v_star, u_mat, sign, shear_g,
+                                         hoop_shear)
         if separated == 0 or mode == BORDER_PRESSURE:
             ut_out = ut_mat
     return ut_mat, pt_mat, ut_out
@@ -251,9 +255,10 @@ def solve_boundary(params, cell_f, cell_i, node_f, node_i, faces, kind, table, t
     ut_mat, pt_mat, ut_out = _boundary_derivatives(order, mode, separated, grp_row, du_dr,
                                                    dp_dr, sign, p_rate, u_rate)
     if order == 2 and geometry != GEOMETRY_PLANAR:
+        shear_g, hoop_shear = side_shear(params, row, cell_f, j)
         ut_mat, pt_mat, ut_out = _geometric_sources(geometry, mode, separated, sign, x_mat,
                                                     c_star, v_star, u_mat, ut_mat, pt_mat,
-                                                    ut_out)
+                                                    ut_out, shear_g, hoop_shear)
     _store_boundary(node_f, i, right_end, u_mat, u_out, p_star, ut_mat, ut_out, pt_mat,
                     v_star, c_star, w)
     return STEP_OK, n_events

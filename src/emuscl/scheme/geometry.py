@@ -131,22 +131,51 @@ def cell_ends(node_f, j):
 
 
 @njit(**INLINE)
-def pressure_source(geometry, c_star, v_star, u_star, x):
-    """S = -rho c^2 n u/x at a star state (C* = rho c the Lagrangian sound speed, so
-    rho c^2 = C*^2 V*): the geometric source of the pressure equation
-    DP/Dt = -rho c^2 (du/dx + n u/x); 0 at the centre x = 0 (where u = 0) and planar."""
-    if geometry == GEOMETRY_PLANAR or not x > 0.0:
-        return 0.0
-    return -c_star * c_star * v_star * geometry * u_star / x
+def side_shear(params, row, cell_f, j):
+    """(G, P_rr - P_tt) of cell j for the geometric sources of its node problems: the
+    shear modulus and the radial-hoop stress difference 2 tau + tau_tz of a solid
+    (docs/theory.md, "Solids in cylindrical and spherical symmetry"); (0, 0) for a fluid."""
+    if int(params[row, PHASE]) != SOLID:
+        return 0.0, 0.0
+    return params[row, SHEAR_G], 2.0 * cell_f[C_TAU, j] + cell_f[C_TAU_TZ, j]
 
 
 @njit(**INLINE)
-def node_sources(geometry, x, c_left, v_left, u_left, c_right, v_right, u_right):
-    """(du/dt, dP/dt) to add to a closed node's planar GRP derivatives: the acoustic
-    relations P_t + Z_L u_t = planar_L + S_L, P_t - Z_R u_t = planar_R + S_R (Z = C* of
-    each side) give u_t += (S_L - S_R)/(Z_L + Z_R), P_t += (Z_R S_L + Z_L S_R)/(Z_L + Z_R)."""
-    s_left = pressure_source(geometry, c_left, v_left, u_left, x)
-    s_right = pressure_source(geometry, c_right, v_right, u_right, x)
+def pressure_source(geometry, c_star, v_star, u_star, x, shear_g):
+    """S = -(rho c^2 - 2G) n u/x at a star state (C* = rho c the Lagrangian sound speed,
+    so rho c^2 = C*^2 V*): the geometric source of the radial-stress equation
+    DP/Dt = -rho c^2 du/dx - (rho c^2 - 2G) n u/x. A fluid (G = 0): DP/Dt = -rho c^2
+    (du/dx + n u/x). An elastic solid: P_rr = w + 4/3 tau with dw = -K d ln V and dtau
+    = -G (d ln V - (3n/2) d ln x) gives the hoop coefficient K - 2G/3 = rho c^2 - 2G
+    (rho c^2 = K + 4G/3). 0 at the centre x = 0 (where u = 0) and planar."""
+    if geometry == GEOMETRY_PLANAR or not x > 0.0:
+        return 0.0
+    return -(c_star * c_star * v_star - 2.0 * shear_g) * geometry * u_star / x
+
+
+@njit(**INLINE)
+def hoop_acceleration(geometry, v_star, hoop_shear, x):
+    """a = -V n (P_rr - P_tt)/x: the hoop-stress source of the velocity equation
+    rho du/dt = -dP_rr/dx - n (P_rr - P_tt)/x (0 for a fluid, planar, at the centre)."""
+    if geometry == GEOMETRY_PLANAR or not x > 0.0 or hoop_shear == 0.0:
+        return 0.0
+    return -v_star * geometry * hoop_shear / x
+
+
+@njit(**INLINE)
+def node_sources(geometry, x, c_left, v_left, u_left, g_left, h_left, c_right, v_right,
+                 u_right, g_right, h_right):
+    """(du/dt, dP/dt) to add to a closed node's planar GRP derivatives. Each side's
+    characteristic relation carries the pressure source S (:func:`pressure_source`,
+    shear modulus ``g_*``) and the hoop acceleration a (:func:`hoop_acceleration`,
+    radial-hoop difference ``h_*``): P_t + Z_L u_t = planar_L + S_L + Z_L a_L,
+    P_t - Z_R u_t = planar_R + S_R - Z_R a_R (Z = C* of each side). With s_L = S_L +
+    Z_L a_L and s_R = S_R - Z_R a_R: u_t += (s_L - s_R)/(Z_L + Z_R),
+    P_t += (Z_R s_L + Z_L s_R)/(Z_L + Z_R)."""
+    s_left = (pressure_source(geometry, c_left, v_left, u_left, x, g_left)
+              + c_left * hoop_acceleration(geometry, v_left, h_left, x))
+    s_right = (pressure_source(geometry, c_right, v_right, u_right, x, g_right)
+               - c_right * hoop_acceleration(geometry, v_right, h_right, x))
     z = c_left + c_right
     if not z > 0.0:
         return 0.0, 0.0
@@ -154,11 +183,20 @@ def node_sources(geometry, x, c_left, v_left, u_left, c_right, v_right, u_right)
 
 
 @njit(**INLINE)
-def border_velocity_source(geometry, x, c_star, v_star, u_star, sign):
+def border_velocity_source(geometry, x, c_star, v_star, u_star, sign, shear_g, hoop_shear):
     """du/dt to add at a border whose pressure is held (a vacuum's border, a pressure
-    boundary): the side's relation P_t - sign Z u_t = planar + S with P_t fixed gives
-    u_t += -sign S/Z = sign C* V* n u*/x (``sign`` +1: the material lies right of the
-    node)."""
-    if geometry == GEOMETRY_PLANAR or not x > 0.0:
+    boundary): the side's relation P_t - sign Z u_t = planar + S - sign Z a with P_t
+    fixed gives u_t += -sign S/Z + a (``sign`` +1: the material lies right of the node;
+    S of :func:`pressure_source`, a of :func:`hoop_acceleration`)."""
+    if geometry == GEOMETRY_PLANAR or not x > 0.0 or not c_star > 0.0:
         return 0.0
-    return sign * c_star * v_star * geometry * u_star / x
+    return (-sign * pressure_source(geometry, c_star, v_star, u_star, x, shear_g) / c_star
+            + hoop_acceleration(geometry, v_star, hoop_shear, x))
+
+
+@njit(**INLINE)
+def border_pressure_source(geometry, x, c_star, v_star, u_star, sign, shear_g, hoop_shear):
+    """dP/dt to add at a border whose velocity is prescribed: the side's relation
+    P_t - sign Z u_t = planar + S - sign Z a with u_t fixed gives P_t += S - sign Z a."""
+    return (pressure_source(geometry, c_star, v_star, u_star, x, shear_g)
+            - sign * c_star * hoop_acceleration(geometry, v_star, hoop_shear, x))

@@ -44,7 +44,7 @@ from .events import record_event
 from .fracture import (
     contact_band, contact_tension, damage_rate, has_fatigue, node_threshold, threshold_volume,
 )
-from .geometry import area, border_velocity_source, node_sources
+from .geometry import area, border_velocity_source, node_sources, side_shear
 from .gasborder import beside_gas_border_cell, gas_border_faces
 from .mgcurve import curve_state, limit_volume
 from .grid import (
@@ -187,7 +187,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
 
     Off planar (``geometry``) the GRP sees the slopes in the local planar mass
     coordinate (times the node's area A(x)) and adds the geometric source of the
-    pressure equation (:func:`emuscl.scheme.geometry.node_sources`); (5.10) uses each
+    pressure equation and a solid's hoop acceleration
+    (:func:`emuscl.scheme.geometry.node_sources`); (5.10) uses each
     cell's local planar mass (:func:`emuscl.scheme.timestep.cell_mass`)."""
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
     dt_cfl = dt_max
@@ -240,10 +241,12 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
                     row_grp_r, a_r * cell_f[C_SU, i] / cell_f[C_DM, i],
                     a_r * cell_f[C_SP, i] / cell_f[C_DM, i], MATERIAL_RIGHT)
                 if geometry != GEOMETRY_PLANAR:
+                    g_l, h_l = side_shear(params, row_l, cell_f, i - 1)
+                    g_r, h_r = side_shear(params, row_r, cell_f, i)
                     ut_l += border_velocity_source(geometry, node_f[N_XM, i], c_l, v_l, u_l,
-                                                   MATERIAL_LEFT)
+                                                   MATERIAL_LEFT, g_l, h_l)
                     ut_r += border_velocity_source(geometry, node_f[N_XP, i], c_r, v_r, u_r,
-                                                   MATERIAL_RIGHT)
+                                                   MATERIAL_RIGHT, g_r, h_r)
             node_f[N_UTM, i] = ut_l
             node_f[N_UTP, i] = ut_r
             node_f[N_PT, i] = 0.0
@@ -300,9 +303,12 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
                 res.row_right, a_node * cell_f[C_SU, i] / cell_f[C_DM, i],
                 a_node * cell_f[C_SP, i] / cell_f[C_DM, i])
         if order == 2 and res.vacuum == 0 and geometry != GEOMETRY_PLANAR:
+            g_l, h_l = side_shear(params, row_l, cell_f, i - 1)
+            g_r, h_r = side_shear(params, row_r, cell_f, i)
             du_src, dp_src = node_sources(geometry, node_f[N_XM, i], res.c_star_left,
-                                          res.v_star_left, res.u_star_left, res.c_star_right,
-                                          res.v_star_right, res.u_star_right)
+                                          res.v_star_left, res.u_star_left, g_l, h_l,
+                                          res.c_star_right, res.v_star_right,
+                                          res.u_star_right, g_r, h_r)
             du_dt += du_src
             dp_dt += dp_src
         node_f[N_UTM, i] = du_dt
