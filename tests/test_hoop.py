@@ -16,10 +16,8 @@ from emuscl import materials as mats
 STEEL = mats.Solid(rho_a=7850.0, m=1.6e11, beta=4.0, G=8.0e10, Y=6.0e8, p_v=-1.0e9)
 STEINBERG = mats.MieGruneisen(rho0=8930.0, c0=3940.0, s1=1.49, s2=0.3, s3=-0.2, gamma0=1.99,
                               a=0.5, G=4.77e10, Y=1.2e8, p_v=-1e9)
-WATER = mats.Water()
-GAS = mats.IdealGas(gamma=1.4)
-PARAMS = mats.pack([STEEL, STEINBERG, WATER, GAS])
-SOLID_ROW, MG_ROW, WATER_ROW, GAS_ROW = range(4)
+PARAMS = mats.pack([STEEL, STEINBERG])
+SOLID_ROW, MG_ROW = range(2)
 
 
 def _deviator_tensor(tau, tau_tz):
@@ -39,8 +37,8 @@ def _random_states(rng, count, Y):
 
 
 def test_planar_is_the_papers_update_bit_for_bit():
-    """n = 0: solid_stress_update/cell_stress equal eos.solid_update, mie_gruneisen_update
-    and cell_pressure exactly, inside the surface and at yield."""
+    """n = 0: solid_stress_update equals eos.solid_update and eos.mie_gruneisen_update
+    exactly, inside the surface and at yield."""
     rng = np.random.default_rng(19)
     tau0, dlnV = _random_states(rng, 400, STEEL.Y)
     V0 = 1.0 / STEEL.rho_a * (1.0 + rng.uniform(-0.02, 0.02, 400))
@@ -51,8 +49,6 @@ def test_planar_is_the_papers_update_bit_for_bit():
         P, tau, tau_tz = dev.solid_stress_update(PARAMS, SOLID_ROW, v, t, 0.0, v_new, 3.0,
                                                  1e4, 0.0, dev.PLANAR_N)
         assert (P, tau, tau_tz) == (P_ref, tau_ref, 0.0)
-        assert dev.cell_stress(PARAMS, SOLID_ROW, v, t, 0.0, v_new, 3.0, 1e4, 0.0,
-                               dev.PLANAR_N) == (P_ref, tau_ref, 0.0)
         yielded += abs(tau_ref) == 0.5 * STEEL.Y
         v_mg = v * STEEL.rho_a / STEINBERG.rho0
         t_mg = t * STEINBERG.Y / STEEL.Y
@@ -62,14 +58,9 @@ def test_planar_is_the_papers_update_bit_for_bit():
                                       40.0, 2.0e4, 0.0, dev.PLANAR_N)
         assert got == (ref[0], ref[1], 0.0)
     assert 20 < yielded < 380  # both branches were exercised
-    for row, V in ((WATER_ROW, 1e-3), (GAS_ROW, 0.8)):
-        ref = eos.cell_pressure(PARAMS, row, V, 0.0, 1.01 * V, 5.0, 2.0e5)
-        for n in (0, 1, 2):
-            assert dev.cell_stress(PARAMS, row, V, 0.0, 0.0, 1.01 * V, 5.0, 2.0e5, 0.01,
-                                   n) == (ref[0], ref[1], 0.0)
 
 
-def test_spherical_without_hoop_strain_is_planar():
+def test_without_hoop_strain_every_geometry_is_planar():
     """dlnx = 0 (a radial strain only): every geometry gives the planar tau, tau_tz kept."""
     for n in (1, 2):
         for t, d in ((0.1e8, 0.004), (-2.0e8, -0.01), (2.9e8, 0.02)):
@@ -178,3 +169,49 @@ def test_hoop_pressure_from_the_deviator():
         assert P_rr == pytest.approx(w - s_rr, rel=1e-15)
         assert dev.hoop_pressure(P_rr, tau, tz) == pytest.approx(w - s_tt, rel=1e-15)
     assert dev.hoop_pressure(2.0e5, 0.0, 0.0) == 2.0e5
+
+
+def _solid_cell(tau, tau_tz, x_left, x_right, n):
+    """cell_f, node_f of one steel cell at rest between x_left and x_right (geometry n)."""
+    from emuscl.scheme import grid as gr
+
+    cell_f = np.zeros((gr.N_CELL_F, 1))
+    node_f = np.zeros((gr.N_NODE_F, 2))
+    V = 1.0 / STEEL.rho_a
+    cell_f[gr.C_V, 0] = V
+    cell_f[gr.C_TAU, 0] = tau
+    cell_f[gr.C_TAU_TZ, 0] = tau_tz
+    cell_f[gr.C_DM, 0] = _shell_volume(x_left, x_right, n) / V
+    node_f[gr.N_XM] = node_f[gr.N_XP] = (x_left, x_right)
+    return cell_f, node_f
+
+
+@pytest.mark.parametrize("x_left", [0.0, 0.5])
+def test_scheme_uniform_dilation_keeps_the_spherical_deviator(x_left):
+    """The scheme's step: node velocities proportional to x move the cell by a uniform
+    dilation; its volume (area-weighted (5.1a)) and hoop strain then leave a spherical
+    tau unchanged, and the hoop pressure is P_rr - 2 tau."""
+    from emuscl.scheme.geometry import hoop_pressure as cell_hoop, step_deviator
+
+    x_right, rate, dt = x_left + 0.05, 30.0, 2.0e-6  # u = rate x
+    cell_f, node_f = _solid_cell(1.0e8, 0.0, x_left, x_right, 2)
+    tau, tau_tz = step_deviator(PARAMS, SOLID_ROW, cell_f, 0, 2, dt, x_left, x_right,
+                                rate * x_left, rate * x_right)
+    assert tau == pytest.approx(1.0e8, abs=1e-9 * STEEL.G * rate * dt)
+    assert tau_tz == 0.0
+    p = 3.0e8
+    got = cell_hoop(PARAMS, SOLID_ROW, cell_f, 0, 2, dt, x_left, x_right, rate * x_left,
+                    rate * x_right, p, p)
+    assert got == pytest.approx(p - 2.0e8, rel=1e-9)
+
+
+def test_scheme_hoop_pressure_of_a_cylinder_at_rest():
+    """No motion: the cylinder's hoop pressure is <P> - (2 tau + tau_tz), the deviator
+    unchanged; a water cell's is the mean of its nodes' <P>."""
+    from emuscl.scheme.geometry import hoop_pressure as cell_hoop
+
+    cell_f, node_f = _solid_cell(1.0e8, -0.6e8, 0.2, 0.25, 1)
+    got = cell_hoop(PARAMS, SOLID_ROW, cell_f, 0, 1, 1e-6, 0.2, 0.25, 0.0, 0.0, 2e8, 4e8)
+    assert got == 3e8 - 2.0e8 + 0.6e8
+    water = mats.pack([mats.Water()])
+    assert cell_hoop(water, 0, cell_f, 0, 1, 1e-6, 0.2, 0.25, 0.0, 0.0, 2e8, 4e8) == 3e8

@@ -33,9 +33,11 @@ ELASTIC_Y = 1.0e11  # |tau| <= Y/2 far above the stresses here: elastic
 CELLS = 40
 #: ~10 periods of the breathing mode (1.0e-4 s spherical, 1.0e-4 s cylindrical).
 AVERAGE_TIME = 1.0e-3
-#: Measured: 0.16 % (spherical) and 0.12 % (cylindrical) at the inner cell, 0.23 % at
-#: worst over the shell; the oscillation is 100 % of the static hoop stress. A uniaxial
-#: (planar) deviator misses Lame's hoop stress by tens of per cent.
+#: Measured (40 cells): the inner cell's hoop stress within 0.23 % (spherical), 0.11 %
+#: (cylindrical), 0.20 % (Mie-Grueneisen, spherical) of Lame, 0.42 % at worst over the
+#: shell, while the stress swings by 2.4-3.3 times its static value. The residual is the
+#: discretisation (O(h^2)) and the finite strain (~1e-3); the window's leakage is far
+#: below it. A uniaxial (planar) deviator fails all three by far more than 1 %.
 LAME_TOLERANCE = 0.01
 
 

@@ -20,9 +20,9 @@ import math
 
 from numba import njit
 
-from .eos import cell_pressure, murnaghan_w
+from .eos import murnaghan_w
 from .jit import JIT
-from .materials import PHASE, SHEAR_G, SOLID, YIELD_Y
+from .materials import SHEAR_G, YIELD_Y
 from .mie_gruneisen import hydrostatic_pressure, is_mie_gruneisen
 
 #: Area exponents n of A = x^n.
@@ -95,15 +95,3 @@ def solid_stress_update(params, row, V_old, tau_old, tau_tz_old, V_new, u_new, E
         e = E_new - 0.5 * u_new * u_new
         return hydrostatic_pressure(params, row, V_new, e) + (4.0 / 3.0) * tau, tau, tau_tz
     return murnaghan_w(params, row, V_new) + (4.0 / 3.0) * tau, tau, tau_tz
-
-
-@njit(**JIT)
-def cell_stress(params, row, V_old, tau_old, tau_tz_old, V_new, u_new, E_new, dlnx, n):
-    """(P_rr, tau, tau_tz) of any cell after the conservative update in geometry n: the
-    planar :func:`emuscl.eos.cell_pressure` for n = 0 and for fluids (tau_tz = 0),
-    :func:`solid_stress_update` for a solid off the planar case."""
-    if n == PLANAR_N or int(params[row, PHASE]) != SOLID:
-        P, tau = cell_pressure(params, row, V_old, tau_old, V_new, u_new, E_new)
-        return P, tau, 0.0
-    return solid_stress_update(params, row, V_old, tau_old, tau_tz_old, V_new, u_new, E_new,
-                               dlnx, n)
