@@ -1,6 +1,6 @@
 """Thick elastic shells under a suddenly applied inner pressure against Lame's static
 solutions, and the spherical shell's elastic limit (docs/theory.md, "Solids in
-cylindrical and spherical symmetry"; docs/verification.md, "Pressurised shells").
+cylindrical and spherical symmetry", "Verification: Lamé's thick shells").
 
 A shell a <= x <= b (steel-like, p_a = 0, at rest and stress free) has the pressure p_i
 prescribed on its inner face from t = 0 and a free outer face. It oscillates about the
