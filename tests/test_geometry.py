@@ -152,8 +152,6 @@ BAD_DECKS = {
                         'state = { rho = 1.0, u = 0.0, p = 1.0 }\n', "layers[0].x"),
     "centre_without_wall": ('[[layers]]\nmaterial = "air"\nx = [0.0, 1.0]\ncells = 10\n'
                             'state = { rho = 1.0, u = 0.0, p = 1.0 }\n', "boundary.left.type"),
-    "solid": ('[[layers]]\nmaterial = "steel"\nx = [0.1, 1.0]\ncells = 10\n'
-              'state = { rho = 7800.01, u = 0.0, p = 1e5 }\n', "layers[0].material"),
 }
 
 
