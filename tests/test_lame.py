@@ -23,7 +23,7 @@ import pytest
 
 from emuscl.deck import Deck
 from emuscl.scheme.driver import StepSettings, Workspace, advance_until
-from emuscl.scheme.grid import C_P, C_TAU, C_TAU_TZ, N_XM, N_XP
+from emuscl.scheme.grid import C_DM, C_P, C_TAU, C_TAU_TZ, C_U, N_XM, N_XP
 from emuscl.simulation import Setup
 
 A, B = 0.1, 0.2  # m
@@ -169,3 +169,34 @@ def test_step_load_yields_dynamically_below_the_static_limit():
         t, cells, _ = _first_yield(fraction * P_STATIC_YIELD, 4.0e-4)
         assert t is not None and cells[0] == 0
         assert transit < t < 3.0 * transit
+
+
+def _pulse_run(cells, t_end=2.5e-5, p0=1.0e7, width=1.0e-5):
+    """(u, P, dm) per cell of the shell after a smooth inner pressure pulse p0 sin^2."""
+    times = np.linspace(0.0, width, 201)
+    table = np.vstack([np.column_stack([times, p0 * np.sin(np.pi * times / width) ** 2]),
+                       [[1.0, 0.0]]])
+    data = _deck("spherical", 0.0, ELASTIC_Y, t_end)
+    data["layers"][0]["cells"] = cells
+    grid, step = _stepper(data, table)
+    t = 0.0
+    while t < t_end:
+        t = step(t)
+    return grid.cell_f[C_U].copy(), grid.cell_f[C_P].copy(), grid.cell_f[C_DM].copy()
+
+
+def test_elastic_pulse_in_a_spherical_shell_is_second_order():
+    """A smooth elastic wave from the inner face (the GRP with the solid's geometric
+    sources, docs/theory.md): L1 differences from a 320-cell run, per mass, converge at
+    order ~2 (measured 1.87 in u and 2.03 in P from 40 to 80 cells; planar 1.86, 1.79)."""
+    u_ref, p_ref, dm_ref = _pulse_run(320)
+    errors = []
+    for cells in (40, 80):
+        u, p, dm = _pulse_run(cells)
+        k = 320 // cells
+        weights = dm_ref.reshape(-1, k)
+        u_mean = (u_ref.reshape(-1, k) * weights).sum(1) / weights.sum(1)
+        p_mean = (p_ref.reshape(-1, k) * weights).sum(1) / weights.sum(1)
+        errors.append((np.sum(np.abs(u - u_mean) * dm), np.sum(np.abs(p - p_mean) * dm)))
+    orders = np.log2(np.array(errors[0]) / np.array(errors[1]))
+    assert np.all(orders > 1.7), orders
