@@ -14,7 +14,7 @@ from emuscl.errors import BAD_INPUT, OK
 from emuscl.scheme.diagnostics import total_energy
 from emuscl.scheme.driver import StepSettings, advance_to
 from emuscl.scheme.grid import (
-    BC_WALL, C_DM, C_P, C_U, C_V, GEOMETRY_SPHERICAL, N_XM, N_XP, build_grid,
+    BC_WALL, C_DM, C_P, C_U, C_V, GEOMETRY_CYLINDRICAL, GEOMETRY_SPHERICAL, N_XM, N_XP, build_grid,
 )
 from emuscl.simulation import Setup
 
@@ -122,21 +122,29 @@ def _pulse_exact(r, t):
     return ((r - t) * _pulse_g(r - t) - (-r - t) * _pulse_g(-r - t)) / r
 
 
-def _pulse_error(n):
-    """L1 error of p' at T_PULSE (the inward half has passed the centre), relative to
-    the amplitude."""
+def _pulse_run(n, geometry):
+    """The grid of the pulse on n cells of [0, LENGTH] between walls at T_PULSE (the
+    inward half has passed the centre)."""
     params = mats.pack([mats.IdealGas(gamma=GAMMA)])
     edges = np.linspace(0.0, LENGTH, n + 1)
     centres = 0.5 * (edges[1:] + edges[:-1])
     p = P0 + 2.0 * _pulse_g(centres)
     rho = (p / P0) ** (1.0 / GAMMA)
-    dm = rho * (edges[1:] ** 3 - edges[:-1] ** 3) / 3.0
+    k = geometry + 1
+    dm = rho * (edges[1:] ** k - edges[:-1] ** k) / k
     zero = np.zeros(n)
     grid = build_grid(params, zero.astype(int), zero.astype(int), dm, 1.0 / rho, zero, None, p,
                       0.0, [BC_WALL, BC_WALL], np.zeros((1, 2)), np.zeros((1, 2)),
-                      geometry=GEOMETRY_SPHERICAL)
+                      geometry=geometry)
     chunk, _ = advance_to(grid, T_PULSE, StepSettings(cfl=0.9, order=2, vacuum_epsilon=1e-9))
     assert chunk.status == 0
+    return grid
+
+
+def _pulse_error(n):
+    """L1 error of the spherical p' against the exact solution, relative to the
+    amplitude."""
+    grid = _pulse_run(n, GEOMETRY_SPHERICAL)
     error = grid.cell_f[C_P] - P0 - _pulse_exact(_centres(grid), T_PULSE)
     return np.sum(np.abs(error)) * LENGTH / n / (AMPLITUDE * P0)
 
@@ -147,11 +155,32 @@ def test_spherical_acoustic_pulse_is_second_order():
     assert np.all(orders >= 1.8), (errors, orders)
 
 
+def test_cylindrical_acoustic_pulse_converges_at_second_order():
+    """The same pulse in cylindrical symmetry (no closed-form solution): the L1
+    differences of p' between N and 2N cells (the fine cells' mass-weighted pairs)
+    shrink at order >= 1.8 for N = 100, 200, 400."""
+    pressures = {}
+    for n in (100, 200, 400, 800):
+        grid = _pulse_run(n, GEOMETRY_CYLINDRICAL)
+        pressures[n] = (grid.cell_f[C_P] - P0) / (AMPLITUDE * P0), grid.cell_f[C_DM]
+    differences = []
+    for n in (100, 200, 400):
+        fine, dm = pressures[2 * n]
+        paired = (fine[0::2] * dm[0::2] + fine[1::2] * dm[1::2]) / (dm[0::2] + dm[1::2])
+        differences.append(np.sum(np.abs(pressures[n][0] - paired)) * LENGTH / n)
+    orders = np.log2(np.array(differences[:-1]) / np.array(differences[1:]))
+    assert np.all(orders >= 1.8), (differences, orders)
+
+
 BAD_DECKS = {
     "negative_radius": ('[[layers]]\nmaterial = "air"\nx = [-0.1, 1.0]\ncells = 10\n'
                         'state = { rho = 1.0, u = 0.0, p = 1.0 }\n', "layers[0].x"),
     "centre_without_wall": ('[[layers]]\nmaterial = "air"\nx = [0.0, 1.0]\ncells = 10\n'
                             'state = { rho = 1.0, u = 0.0, p = 1.0 }\n', "boundary.left.type"),
+    "gap": ('[[layers]]\nmaterial = "air"\nx = [0.1, 0.5]\ncells = 10\n'
+            'state = { rho = 1.0, u = 0.0, p = 1.0 }\n[[layers]]\nmaterial = "air"\n'
+            'x = [0.6, 1.0]\ncells = 10\nstate = { rho = 1.0, u = 0.0, p = 1.0 }\n',
+            "layers[1].x"),
 }
 
 
@@ -166,6 +195,20 @@ def test_bad_radial_decks_exit_2(name, tmp_path, capsys):
     assert code == BAD_INPUT
     assert len(err) == 1 and str(deck) in err[0] and field in err[0], err
     assert not (tmp_path / "out.nc").exists()
+
+
+def test_layers_in_r_have_equal_mass_cells_and_radii_from_the_mass():
+    """In every geometry r = m/rho_ref: a spherical layer r = [0, 1/3] of rho = 1 is the
+    unit ball (mass 1/3 per steradian) in cells of equal mass; a layer after it in x
+    starts where it ends."""
+    data = _gas_deck("spherical", [{"material": "air", "r": [0.0, 1.0 / 3.0], "cells": 8,
+                                    "state": {"rho": 1.0, "u": 0.0, "p": 1.0}},
+                                   _layer((1.0, 2.0), 4, 1.0, 0.0, 1.0)])
+    grid = Setup(Deck.from_dict(data)).grid
+    dm = grid.cell_f[C_DM]
+    assert np.allclose(dm[:8], 1.0 / 24.0, rtol=1e-14)
+    assert np.allclose(grid.node_f[N_XM, :9], (np.arange(9) / 8.0) ** (1.0 / 3.0), rtol=1e-14)
+    assert np.allclose(grid.node_f[N_XM, 8:], [1.0, 1.25, 1.5, 1.75, 2.0], rtol=1e-14)
 
 
 def test_geometry_option_and_run_file_attribute(tmp_path, capsys):
@@ -183,3 +226,30 @@ def test_geometry_option_and_run_file_attribute(tmp_path, capsys):
     with open_run(out) as ds:
         assert ds.attrs["geometry"] == "spherical"
         assert float(ds["x"][0, -1]) > 0.5
+
+
+def test_spherical_resume_is_bitwise_and_keeps_the_geometry(tmp_path, capsys):
+    """A spherical run stopped by --max-steps resumes from its checkpoint to the
+    uninterrupted run's final state bit for bit; resuming it as planar is refused."""
+    from emuscl.errors import NUMERICAL
+    from emuscl.output import open_run
+
+    deck = tmp_path / "ball.toml"
+    deck.write_text('title = "ball"\n[run]\nt_end = 0.3\ngeometry = "spherical"\n'
+                    '[boundary]\nleft = { type = "wall" }\n'
+                    '[[layers]]\nmaterial = "air"\nx = [0.0, 0.5]\ncells = 10\n'
+                    'state = { rho = 1.0, u = 0.0, p = 1.0 }\n'
+                    '[[layers]]\nmaterial = "air"\nx = [0.5, 1.0]\ncells = 10\n'
+                    'state = { rho = 0.125, u = 0.0, p = 0.1 }\n')
+    full, part = tmp_path / "full.nc", tmp_path / "part.nc"
+    assert cli.main(["run", str(deck), "-o", str(full), "--quiet"]) == OK
+    assert cli.main(["run", str(deck), "-o", str(part), "--quiet", "--checkpoint-every", "5",
+                     "--max-steps", "12"]) == NUMERICAL
+    assert cli.main(["run", str(deck), "-o", str(part), "--quiet", "--resume",
+                     "--geometry", "planar"]) == BAD_INPUT
+    assert "geometry" in capsys.readouterr().err
+    assert cli.main(["run", str(deck), "-o", str(part), "--quiet", "--resume"]) == OK
+    with open_run(full) as a, open_run(part) as b:
+        assert b.attrs["geometry"] == "spherical"
+        for name in ("x", "rho", "u", "p"):
+            assert np.array_equal(a[name][-1].values, b[name][-1].values)
