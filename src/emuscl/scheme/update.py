@@ -17,8 +17,9 @@ from ..deviator import solid_stress_update
 from ..materials import GAS, PHASE, SOLID
 from .geometry import cell_ends, cell_hoop_strain, geometric_update, hoop_pressure
 from .grid import (
-    GEOMETRY_CYLINDRICAL, GEOMETRY_PLANAR, C_DM, C_E, C_HG, C_P, C_TAU, C_TAU_TZ, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, FAILED_CELL, N_AVG_P,
-    N_AVG_U_MINUS, N_AVG_U_PLUS, STEP_NONFINITE, STEP_OK,
+    GEOMETRY_CYLINDRICAL, GEOMETRY_PLANAR, C_DM, C_E, C_HG, C_P, C_TAU, C_TAU_TZ, C_U, C_V,
+    CI_ROW, D_INDEX, D_WHAT, FAILED_CELL, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, STEP_NONFINITE,
+    STEP_OK,
 )
 
 
@@ -87,6 +88,10 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags, geometry):
     area-weighted update, :func:`updated_cell`); the nodes move (5.7) in
     the next pass (:func:`emuscl.scheme.step.new_slopes`), so that they stay where they
     were when a cell fails.
+
+    Off planar a solid's shear follows the deviator update with its hoop strain
+    (:func:`emuscl.deviator.solid_stress_update`: tau, and in a cylinder tau_tz, row
+    ``C_TAU_TZ``); planar cells and fluids use (5.4)-(5.6) as written.
 
     A gas cell with a free border (:func:`is_free_gas_border`) keeps its entropy: its
     pressure follows the isentrope through its state at the step's start and E is
