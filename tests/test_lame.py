@@ -200,3 +200,24 @@ def test_elastic_pulse_in_a_spherical_shell_is_second_order():
         errors.append((np.sum(np.abs(u - u_mean) * dm), np.sum(np.abs(p - p_mean) * dm)))
     orders = np.log2(np.array(errors[0]) / np.array(errors[1]))
     assert np.all(orders > 1.7), orders
+
+
+def test_plastic_cylinder_stays_within_the_mises_surface():
+    """A cylinder loaded beyond its elastic limit (p_i = Y): the hoop-axial shear grows
+    (measured max |tau_tz| = 0.40 Y), cells reach the surface, none leaves it; a sphere
+    keeps tau_tz = 0."""
+    for geometry in ("cylindrical", "spherical"):
+        grid, step = _stepper(_deck(geometry, Y_SHELL, Y_SHELL, 1.5e-4))
+        t, worst, shear_tz, on_surface = 0.0, 0.0, 0.0, 0
+        while t < 1.5e-4:
+            t = step(t)
+            tau, tau_tz = grid.cell_f[C_TAU], grid.cell_f[C_TAU_TZ]
+            f = np.sqrt(4.0 * tau * tau + 3.0 * tau_tz * tau_tz)
+            worst = max(worst, f.max())
+            shear_tz = max(shear_tz, np.abs(tau_tz).max())
+            on_surface = max(on_surface, int(np.sum(f >= Y_SHELL * (1.0 - 1e-12))))
+        assert worst <= Y_SHELL * (1.0 + 1e-12) and on_surface > 5
+        if geometry == "cylindrical":
+            assert shear_tz > 0.1 * Y_SHELL
+        else:
+            assert shear_tz == 0.0
