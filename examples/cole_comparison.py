@@ -15,7 +15,8 @@ and the time constant (the time from the peak to p_max / e above the ambient) wi
 theta = 0.084 W^(1/3) (W^(1/3) / R)^(-0.23) ms, at R the probe's initial radius. With --run
 the deck is run here at each --refine (cell counts times K), the run files written to
 out/. The table is printed (markdown) and written with --table; --figure draws the peaks
-against R / W^(1/3) on log-log axes with Cole's line.
+against R / W^(1/3) on log-log axes with Cole's line. --gamma G (with --run) replaces
+the products' gamma, keeping the charge's energy (p0 = (G - 1) rho0 e).
 """
 
 from __future__ import annotations
@@ -115,9 +116,10 @@ def read_run(path):
 
 def table(runs) -> str:
     """The markdown table of the peaks of every run beside Cole's."""
-    lines = ["| R/W^(1/3) (m kg^-1/3) | R (m) | cells (charge + water) | emuscl peak (MPa) "
-             "| Cole (MPa) | deviation | emuscl theta (ms) | Cole theta (ms) |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| R/W^(1/3) (m kg^-1/3) | R (m) | gamma | cells (charge + water) "
+             "| emuscl peak (MPa) | Cole (MPa) | deviation | emuscl theta (ms) "
+             "| Cole theta (ms) |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for problem, charge, peaks, _ in runs:
         cells = f"{problem.layers[0].cells} + {problem.layers[1].cells}"
         w3 = charge.mass ** (1.0 / 3.0)
@@ -125,7 +127,8 @@ def table(runs) -> str:
             z = peak.radius / w3
             cole = float(cole_peak(z))
             lines.append(
-                f"| {z:.2f} | {peak.radius:.3f} | {cells} | {peak.p_max / 1e6:.1f} "
+                f"| {z:.2f} | {peak.radius:.3f} | {charge.gamma:g} | {cells} "
+                f"| {peak.p_max / 1e6:.1f} "
                 f"| {cole / 1e6:.1f} | {100.0 * (peak.p_max / cole - 1.0):+.1f} % "
                 f"| {peak.theta * 1e3:.3f} | {float(cole_theta(z, charge.mass)) * 1e3:.3f} |")
     return "\n".join(lines)
@@ -144,7 +147,8 @@ def figure(runs, path):
     for (problem, charge, peaks, water_cells), marker in zip(runs, "os^dv"):
         w3 = charge.mass ** (1.0 / 3.0)
         ax.loglog([p.radius / w3 for p in peaks], [p.p_max / 1e6 for p in peaks], marker,
-                  mfc="none", label=f"emuscl, {water_cells} water cells")
+                  mfc="none", label=f"emuscl, gamma = {charge.gamma:g}, "
+                  f"{water_cells} water cells")
     ax.set_xlabel("R / W^(1/3) (m kg^(-1/3))")
     ax.set_ylabel("peak pressure (MPa)")
     ax.set_title(f"W = {runs[0][1].mass:.3f} kg TNT, spherical")
@@ -155,12 +159,24 @@ def figure(runs, path):
     plt.close(fig)
 
 
-def run_deck(refine: int, out_dir: Path) -> Path:
-    """Run the example deck with every cell count times refine; the run file's path."""
+def run_deck(refine: int, out_dir: Path, gamma: float | None = None) -> Path:
+    """Run the example deck with every cell count times refine; the run file's path.
+
+    gamma replaces the products' ratio of specific heats, the charge's pressure then set to
+    (gamma - 1) rho0 e so that it holds the same energy W e.
+    """
     out_dir.mkdir(parents=True, exist_ok=True)
-    output = out_dir / f"underwater_explosion_spherical_x{refine}.nc"
-    overrides = {"refine": refine} if refine != 1 else None
-    sim = Simulation(load_deck(DECK, overrides))
+    overrides = {"refine": refine} if refine != 1 else {}
+    name = f"underwater_explosion_spherical_x{refine}"
+    if gamma is not None:
+        problem = load_deck(DECK)
+        layer = problem.layers[0]
+        overrides[f"materials.{layer.material}.gamma"] = gamma
+        overrides["layers[0].state.p"] = (gamma - 1.0) * layer.state.rho * charge_of(
+            problem).energy
+        name += f"_gamma{gamma:g}"
+    output = out_dir / f"{name}.nc"
+    sim = Simulation(load_deck(DECK, overrides or None))
     start = time.perf_counter()
     sim.run(output, progress=False, dataset=False)
     print(f"{output}: {sim.steps} steps, {time.perf_counter() - start:.1f} s", file=sys.stderr)
@@ -172,13 +188,15 @@ def main(argv=None) -> int:
     parser.add_argument("runs", nargs="*", type=Path, help="run files")
     parser.add_argument("--run", action="store_true", help="run the example deck first")
     parser.add_argument("--refine", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--gamma", type=float, help="with --run: the products' gamma "
+                        "(the charge's energy kept)")
     parser.add_argument("--out", type=Path, default=Path("out"), help="where --run writes")
     parser.add_argument("--figure", type=Path, help="write the log-log figure here")
     parser.add_argument("--table", type=Path, help="write the markdown table here")
     args = parser.parse_args(argv)
     paths = list(args.runs)
     if args.run:
-        paths += [run_deck(k, args.out) for k in args.refine]
+        paths += [run_deck(k, args.out, args.gamma) for k in args.refine]
     if not paths:
         parser.error("give run files or --run")
     runs = [read_run(path) for path in paths]
