@@ -40,6 +40,8 @@ COLE_P_EXPONENT = 1.13
 COLE_THETA_COEFFICIENT = 0.084e-3  # s kg^(-1/3)
 COLE_THETA_EXPONENT = -0.23
 COLE_RANGE = (1.0, 5.0)           # m kg^(-1/3), the range compared here
+SCALED_RANGE_TICKS = (1.0, 1.5, 2.0, 3.0, 4.0, 5.0)
+PRESSURE_TICKS_MPA = (5.0, 10.0, 20.0, 30.0, 50.0)
 AMBIENT_PROBE_SAMPLES = 1         # the first sample of a history is the ambient pressure
 
 
@@ -137,6 +139,7 @@ def table(runs) -> str:
 def figure(runs, path):
     """Peak pressure against R / W^(1/3), log-log: every run's probes and Cole's line."""
     import matplotlib
+    import matplotlib.ticker
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -149,6 +152,11 @@ def figure(runs, path):
         ax.loglog([p.radius / w3 for p in peaks], [p.p_max / 1e6 for p in peaks], marker,
                   mfc="none", label=f"emuscl, gamma = {charge.gamma:g}, "
                   f"{water_cells} water cells")
+    ax.set_xticks(SCALED_RANGE_TICKS)
+    ax.set_yticks(PRESSURE_TICKS_MPA)
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel("R / W^(1/3) (m kg^(-1/3))")
     ax.set_ylabel("peak pressure (MPa)")
     ax.set_title(f"W = {runs[0][1].mass:.3f} kg TNT, spherical")
@@ -156,6 +164,35 @@ def figure(runs, path):
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def histories(path, out):
+    """The pressure histories of a run's water probes, with Cole's p_max exp(-t/theta)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    problem, charge, peaks, water_cells = read_run(path)
+    w3 = charge.mass ** (1.0 / 3.0)
+    fig, ax = plt.subplots(figsize=(7.0, 4.5))
+    with xr.open_dataset(path) as ds:
+        t = ds.t_step.values
+        for peak in peaks:
+            line, = ax.plot(t * 1e3, ds[f"probe_{peak.name}_p"].values / 1e6,
+                            label=f"R = {peak.radius:.2f} m")
+            z = peak.radius / w3
+            tail = np.linspace(0.0, 3.0 * float(cole_theta(z, charge.mass)), 40)
+            ax.plot((peak.t_peak + tail) * 1e3, float(cole_peak(z)) / 1e6
+                    * np.exp(-tail / cole_theta(z, charge.mass)), "--", color=line.get_color())
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("p (MPa)")
+    ax.set_title(f"{water_cells} water cells; dashed: Cole's P_max exp(-t/theta)")
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
     plt.close(fig)
 
 
@@ -192,6 +229,8 @@ def main(argv=None) -> int:
                         "(the charge's energy kept)")
     parser.add_argument("--out", type=Path, default=Path("out"), help="where --run writes")
     parser.add_argument("--figure", type=Path, help="write the log-log figure here")
+    parser.add_argument("--histories", type=Path,
+                        help="write the first run's probe pressure histories here")
     parser.add_argument("--table", type=Path, help="write the markdown table here")
     args = parser.parse_args(argv)
     paths = list(args.runs)
@@ -210,6 +249,8 @@ def main(argv=None) -> int:
         args.table.write_text(text + "\n", encoding="utf-8")
     if args.figure:
         figure(runs, args.figure)
+    if args.histories:
+        histories(paths[0], args.histories)
     return 0
 
 
