@@ -22,6 +22,7 @@ the products' gamma, keeping the charge's energy (p0 = (G - 1) rho0 e).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 import time
@@ -109,11 +110,17 @@ def probe_peaks(ds, problem) -> list[Peak]:
 
 
 def read_run(path):
-    """(problem, charge, peaks, water cells) of a run file."""
+    """(problem, charge, peaks, (charge cells, water cells)) of a run file."""
     with xr.open_dataset(path) as ds:
         problem = parse_deck(ds.attrs["deck"], str(path), str(DECK.parent))
-        water_cells = int(problem.layers[1].cells)
-        return problem, charge_of(problem), probe_peaks(ds.load(), problem), water_cells
+        # the run's own values: the deck text keeps overrides (--gamma, --refine) as comments
+        cells = np.bincount(ds.layer.values)
+        gamma = json.loads(ds.attrs["materials"])[problem.layers[0].material]["gamma"]
+        rho0, p0 = float(ds.rho.values[0, 0]), float(ds.p.values[0, 0])
+        a = problem.layers[0].x[1]
+        charge = Charge(mass=4.0 / 3.0 * math.pi * a ** 3 * rho0,
+                        energy=p0 / ((gamma - 1.0) * rho0), radius=a, gamma=gamma)
+        return problem, charge, probe_peaks(ds.load(), problem), tuple(cells[:2])
 
 
 def table(runs) -> str:
@@ -122,8 +129,8 @@ def table(runs) -> str:
              "| emuscl peak (MPa) | Cole (MPa) | deviation | emuscl theta (ms) "
              "| Cole theta (ms) |",
              "|---|---|---|---|---|---|---|---|---|"]
-    for problem, charge, peaks, _ in runs:
-        cells = f"{problem.layers[0].cells} + {problem.layers[1].cells}"
+    for _, charge, peaks, (charge_cells, water_cells) in runs:
+        cells = f"{charge_cells} + {water_cells}"
         w3 = charge.mass ** (1.0 / 3.0)
         for peak in peaks:
             z = peak.radius / w3
@@ -147,7 +154,7 @@ def figure(runs, path):
     fig, ax = plt.subplots(figsize=(6.0, 4.5))
     z = np.geomspace(COLE_RANGE[0] * 0.9, COLE_RANGE[1] * 1.1, 50)
     ax.loglog(z, cole_peak(z) / 1e6, "k-", label="Cole: 52.4 (W^(1/3)/R)^1.13 MPa")
-    for (problem, charge, peaks, water_cells), marker in zip(runs, "os^dv"):
+    for (_, charge, peaks, (_, water_cells)), marker in zip(runs, "os^dv"):
         w3 = charge.mass ** (1.0 / 3.0)
         ax.loglog([p.radius / w3 for p in peaks], [p.p_max / 1e6 for p in peaks], marker,
                   mfc="none", label=f"emuscl, gamma = {charge.gamma:g}, "
@@ -174,7 +181,7 @@ def histories(path, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    problem, charge, peaks, water_cells = read_run(path)
+    _, charge, peaks, (_, water_cells) = read_run(path)
     w3 = charge.mass ** (1.0 / 3.0)
     fig, ax = plt.subplots(figsize=(7.0, 4.5))
     with xr.open_dataset(path) as ds:
