@@ -43,6 +43,7 @@ COLE_THETA_EXPONENT = -0.23
 COLE_RANGE = (1.0, 5.0)           # m kg^(-1/3), the range compared here
 SCALED_RANGE_TICKS = (1.0, 1.5, 2.0, 3.0, 4.0, 5.0)
 PRESSURE_TICKS_MPA = (5.0, 10.0, 20.0, 30.0, 50.0)
+ARRIVAL_FACTOR = 2.0              # a probe whose peak is below this x ambient is not reached
 AMBIENT_PROBE_SAMPLES = 1         # the first sample of a history is the ambient pressure
 
 
@@ -91,7 +92,8 @@ def charge_of(problem) -> Charge:
 
 
 def probe_peaks(ds, problem) -> list[Peak]:
-    """The peak pressure of every probe placed at a radius (`at = { x = R }`) in the water."""
+    """The peak pressure of every probe placed at a radius (`at = { x = R }`) in the water
+    that the shock has reached."""
     t = ds.t_step.values
     charge_radius = problem.layers[0].x[1]
     peaks = []
@@ -102,6 +104,8 @@ def probe_peaks(ds, problem) -> list[Peak]:
         p = ds[f"probe_{probe.name}_p"].values
         ambient = p[:AMBIENT_PROBE_SAMPLES].mean()
         i = int(np.argmax(p))
+        if p[i] < ARRIVAL_FACTOR * ambient:
+            continue  # the shock has not reached this probe by the run's end
         target = ambient + (p[i] - ambient) / math.e
         after = np.nonzero(p[i:] <= target)[0]
         theta = t[i + after[0]] - t[i] if after.size else math.nan
