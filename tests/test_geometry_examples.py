@@ -108,9 +108,11 @@ def test_the_outer_face_jumps_to_twice_the_particle_velocity_of_the_stress_wave(
     t, u = ds.t_step.values, ds.probe_outer_u.values
     transit = WALL / STEEL_LONGITUDINAL_SPEED
     assert np.all(np.abs(u[t < 0.5 * transit]) < 0.01)
-    # ~100 MPa into steel at rest: u_p = p / (rho c_L); the free face doubles it
+    # ~100 MPa into steel at rest: u_p = p / (rho c_L); the free face doubles it, and the
+    # wave diverging from r = a to b keeps (a / b)^(1/2) of its amplitude
     doubled = 2.0 * 1.0e8 / (7800.0 * STEEL_LONGITUDINAL_SPEED)
-    assert u[t < 2.0 * transit].max() == pytest.approx(doubled, rel=0.25)
+    diverged = doubled * math.sqrt(BORE / (BORE + WALL))
+    assert u[t < 2.0 * transit].max() == pytest.approx(diverged, rel=0.06)
 
 
 def test_the_shell_rings_back_in_its_breathing_period(shell):
