@@ -48,7 +48,7 @@ from .geometry import area, border_velocity_source, node_sources, side_shear
 from .gasborder import beside_gas_border_cell, gas_border_faces
 from .mgcurve import curve_state, limit_volume
 from .grid import (
-    BK_GEOMETRY, BK_LEFT, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
+    BC_PRESSURE, BK_GEOMETRY, BK_LEFT, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
     CI_ROW, D_INDEX, D_WHAT, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_TL, F_TR, F_UL, F_UR, F_VL, F_VR,
     FAILED_NODE, GEOMETRY_PLANAR, MARK_CLOSED, MARK_NONE, MARK_OPENED, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS,
     N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PS, N_PT, N_PV, N_USM,
@@ -384,16 +384,19 @@ def _van_leer(raw, back, forward):
     return magnitude if raw > 0.0 else -magnitude
 
 
-def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry):
+def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry, bc_kind):
     """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9)
     (order 2; order 1 keeps them zero except beside a gas border cell,
     :func:`emuscl.scheme.gasborder.beside_gas_border_cell`), then the next step's face states of every cell
     (:func:`cell_faces`); cell j also moves node j (5.7), the last cell node n too.
 
-    A cell next to a domain end has zero slopes. A cell next to an open vacuum has no
-    neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
+    A cell next to a domain end has zero slopes, except next to a pressure boundary
+    (docs/theory.md, "Pressure boundaries"). A cell next to an open vacuum or a pressure
+    boundary has no neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
     other neighbour for both sides (a one-sided limiter), and zero if it has none."""
     n = cell_f.shape[1]
+    left_open = bc_kind[BK_LEFT] == BC_PRESSURE
+    right_open = bc_kind[BK_RIGHT] == BC_PRESSURE
     for j in prange(n):
         if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
@@ -402,32 +405,35 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geomet
         if j == n - 1:
             node_f[N_XM, n] += node_f[N_AVG_U_MINUS, n] * dt
             node_f[N_XP, n] += node_f[N_AVG_U_PLUS, n] * dt
-        vac_left = node_i[NI_VAC, j] != 0
-        vac_right = node_i[NI_VAC, j + 1] != 0
+        vac_left = node_i[NI_VAC, j] != 0 or (j == 0 and left_open)
+        vac_right = node_i[NI_VAC, j + 1] != 0 or (j == n - 1 and right_open)
         if order != 2 and not beside_gas_border_cell(params, cell_i, node_f, j):
             if cell_f[C_SU, j] != 0.0 or cell_f[C_SP, j] != 0.0 or cell_f[C_SV, j] != 0.0:
                 cell_f[C_SV, j] = 0.0  # beside a gas border cell no longer
                 cell_f[C_SU, j] = 0.0
                 cell_f[C_SP, j] = 0.0
-        elif j == 0 or j == n - 1 or (vac_left and vac_right):
+        elif (j == 0 and not left_open) or (j == n - 1 and not right_open) or (
+                vac_left and vac_right):
             cell_f[C_SV, j] = 0.0
             cell_f[C_SU, j] = 0.0
             cell_f[C_SP, j] = 0.0
         else:
             row = cell_i[CI_ROW, j]
+            back = max(j - 1, 0)  # a missing neighbour's difference is replaced below
+            ahead = min(j + 1, n - 1)
             raw_u = node_f[N_AVG_U_MINUS, j + 1] - node_f[N_AVG_U_PLUS, j]
             raw_p = node_f[N_AVG_P, j + 1] - node_f[N_AVG_P, j]
-            back_u = cell_f[C_U, j] - cell_f[C_U, j - 1]
-            forward_u = cell_f[C_U, j + 1] - cell_f[C_U, j]
-            back_p = cell_f[C_P, j] - cell_f[C_P, j - 1]
-            forward_p = cell_f[C_P, j + 1] - cell_f[C_P, j]
-            back_v = cell_f[C_V, j] - cell_f[C_V, j - 1]
-            forward_v = cell_f[C_V, j + 1] - cell_f[C_V, j]
+            back_u = cell_f[C_U, j] - cell_f[C_U, back]
+            forward_u = cell_f[C_U, ahead] - cell_f[C_U, j]
+            back_p = cell_f[C_P, j] - cell_f[C_P, back]
+            forward_p = cell_f[C_P, ahead] - cell_f[C_P, j]
+            back_v = cell_f[C_V, j] - cell_f[C_V, back]
+            forward_v = cell_f[C_V, ahead] - cell_f[C_V, j]
             hg = cell_f[C_HG, j]
             if hg != 0.0:  # limit the departure from hydrostatic equilibrium
                 raw_p -= 2.0 * hg
-                back_p -= hg + cell_f[C_HG, j - 1]
-                forward_p -= hg + cell_f[C_HG, j + 1]
+                back_p -= hg + cell_f[C_HG, back]
+                forward_p -= hg + cell_f[C_HG, ahead]
             if vac_left:
                 back_u, back_p, back_v = forward_u, forward_p, forward_v
             elif vac_right:
@@ -522,5 +528,5 @@ def finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_rig
     if status != STEP_OK:
         return status, dt, n_events
     pick_loop(threads, new_slopes, new_slopes_parallel)(
-        params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry)
+        params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry, bc_kind)
     return STEP_OK, dt, n_events
