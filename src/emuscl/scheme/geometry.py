@@ -93,8 +93,9 @@ def cell_ends(node_f, j):
 def pressure_source(geometry, c_star, v_star, u_star, x):
     """S = -rho c^2 n u/x at a star state (C* = rho c the Lagrangian sound speed, so
     rho c^2 = C*^2 V*): the geometric source of the pressure equation
-    DP/Dt = -rho c^2 (du/dx + n u/x); 0 at the centre x = 0 (where u = 0) and planar."""
-    if geometry == GEOMETRY_PLANAR or not x > 0.0:
+    DP/Dt = -rho c^2 (du/dx + n u/x); 0 at the centre x = 0 (where u = 0), planar, and
+    at a gas's free border (C* = 0, V* = inf: rho c^2 = gamma p = 0 there)."""
+    if geometry == GEOMETRY_PLANAR or not x > 0.0 or not c_star > 0.0:
         return 0.0
     return -c_star * c_star * v_star * geometry * u_star / x
 
@@ -117,7 +118,8 @@ def border_velocity_source(geometry, x, c_star, v_star, u_star, sign):
     """du/dt to add at a border whose pressure is held (a vacuum's border, a pressure
     boundary): the side's relation P_t - sign Z u_t = planar + S with P_t fixed gives
     u_t += -sign S/Z = sign C* V* n u*/x (``sign`` +1: the material lies right of the
-    node)."""
-    if geometry == GEOMETRY_PLANAR or not x > 0.0:
+    node). 0 at a gas's free border, where C* = 0 and V* = inf: its Eulerian sound speed
+    C* V* is 0 there (the product would be nan)."""
+    if geometry == GEOMETRY_PLANAR or not x > 0.0 or not c_star > 0.0:
         return 0.0
     return sign * c_star * v_star * geometry * u_star / x
