@@ -87,6 +87,7 @@ __all__ = [
     "table_layer_mass",
     "mass_edges_for_layer",
     "radial_mass_edges",
+    "radial_table_profile",
 ]
 
 
@@ -592,3 +593,68 @@ def mass_edges_for_layer(
     edges[0] = start
     edges[-1] = start + M
     return edges
+
+
+#: Gauss-Legendre nodes and weights on [0, 1], three points: exact for the degree-5
+#: integrands of :func:`radial_table_profile` (rho u^2 x^2 with linear rho, u).
+_GAUSS_T = np.array([0.5 - 0.5 * math.sqrt(0.6), 0.5, 0.5 + 0.5 * math.sqrt(0.6)])
+_GAUSS_W = np.array([5.0, 8.0, 5.0]) / 18.0
+
+
+def _radial_mass(qn, rhon, x, exponent: int) -> np.ndarray:
+    """m(x) = integral from qn[0] to x of rho(s) s^n ds for the piecewise-linear rho."""
+    k1, k2 = exponent + 1.0, exponent + 2.0
+    slope = np.diff(rhon) / np.diff(qn)
+    icpt = rhon[:-1] - slope * qn[:-1]
+
+    def part(seg, lo, hi):
+        return icpt[seg] * (hi ** k1 - lo ** k1) / k1 + slope[seg] * (hi ** k2 - lo ** k2) / k2
+
+    nodes = np.concatenate([[0.0], np.cumsum(part(np.arange(qn.size - 1), qn[:-1], qn[1:]))])
+    x = np.asarray(x, dtype=float)
+    seg = np.clip(np.searchsorted(qn, x, side="right") - 1, 0, qn.size - 2)
+    return nodes[seg] + part(seg, qn[seg], x)
+
+
+def radial_table_profile(mu_edges, columns: Mapping, x_left: float, exponent: int,
+                         mu_start: float = 0.0, phase_gamma: float | None = None) -> dict:
+    """:func:`table_profile` for ``coord='x'`` off planar: x is the radius and the mass
+    coordinate is mass per radian and metre (``exponent`` 1) or per steradian (2),
+    dmu = rho x^n dx. The cell edges ``x_edges`` are those of the planar table layer
+    with the planar ``mu_edges`` (equal planar masses int rho dx, graded as the deck
+    says: for a uniform table the equal widths of a uniform layer off planar,
+    :func:`radial_mass_edges`); the geometric ``mu_edges`` (from ``mu_start``) are the
+    exact masses int rho x^n dx of the table's piecewise-linear rho between them. The
+    cells hold the mass averages V = (x_R^(n+1) - x_L^(n+1)) / ((n+1) dmu) (the cell's
+    volume over its mass), u = int rho u dV / dmu, p_avg = int rho p dV / dmu and, for a
+    gas, E = int (p/(gamma - 1) + rho u^2/2) dV / dmu, with dV = x^n dx and every
+    integral exact (three-point Gauss-Legendre on each piece between cell edges and
+    table rows)."""
+    mu = _edges(mu_edges)
+    qn, rhon, un, pn = _read_columns(columns, "x")
+    x_edges = _x_of_mass(qn, rhon, float(x_left), mu - mu[0], 1e-12)
+    if not np.all(np.diff(x_edges) > 0.0):
+        raise ValueError("cells too narrow to resolve in x (non-increasing cell edges)")
+    m = _radial_mass(qn, rhon, x_edges, exponent)
+    mu_radial = mu_start + (m - m[0])
+    pts, cell, seg = _subintervals(x_edges, qn)
+    h = np.diff(pts)
+    n = mu.size - 1
+
+    def integral(f):
+        total = np.zeros(pts.size - 1)
+        for t, w in zip(_GAUSS_T, _GAUSS_W):
+            z = pts[:-1] + t * h
+            total += w * f(_lin(qn, rhon, seg, z), _lin(qn, un, seg, z), _lin(qn, pn, seg, z)) \
+                * z ** exponent
+        return np.bincount(cell, total * h, n)
+
+    dmu = np.diff(mu_radial)
+    k = exponent + 1.0
+    V = (x_edges[1:] ** k - x_edges[:-1] ** k) / k / dmu
+    u = integral(lambda r, v, p: r * v) / dmu
+    p_avg = integral(lambda r, v, p: r * p) / dmu
+    E = None
+    if phase_gamma is not None:
+        E = integral(lambda r, v, p: p / (phase_gamma - 1.0) + 0.5 * r * v * v) / dmu
+    return dict(mu_edges=mu_radial, V=V, u=u, p_avg=p_avg, E=E, x_edges=x_edges)

@@ -168,6 +168,16 @@ class Setup:
         if isinstance(prof, TableProfile):
             coord = prof.coord
             columns = prof.columns()
+            if exponent != 0:  # coord x and x extents (emuscl.deck.geometry)
+                mass = profiles.table_layer_mass(columns, coord, *layer.x, rho_ref=rho_ref)
+                planar = profiles.mass_edges_for_layer(
+                    x=layer.x, cells=layer.cells, grading=layer.grading, mass=mass,
+                    rho_ref=rho_ref, mu_start=0.0)
+                gamma = material.gamma if isinstance(material, mats.IdealGas) else None
+                tab = profiles.radial_table_profile(planar, columns, layer.x[0], exponent,
+                                                    mu_start=mu_start, phase_gamma=gamma)
+                return Setup._table_cells(material, tab, tab["mu_edges"], layer.x[0],
+                                          layer.cells)
             if layer.x is not None:
                 mass = profiles.table_layer_mass(columns, coord, *layer.x, rho_ref=rho_ref) \
                     if coord == Coordinate.X else None
@@ -184,14 +194,19 @@ class Setup:
             local = mu_edges - mu_edges[0] + (rho_ref * layer.r[0] if layer.r is not None else 0.0)
             tab = profiles.table_profile(local, columns, coord, rho_ref=rho_ref,
                                          x_left=x_left, phase_gamma=gamma)
-            k = layer.cells
-            E = tab["E"] if tab["E"] is not None else np.full(k, np.nan)
-            P = np.asarray(tab["p_avg"], dtype=float)
-            if isinstance(material, mats.Water):
-                params = mats.pack([material])
-                P = np.array([_tait_p(params, v) for v in tab["V"]])
-            return dict(mu_edges=mu_edges, V=tab["V"], u=tab["u"], E=E, P=P, x_left=x_left)
+            return Setup._table_cells(material, tab, mu_edges, x_left, layer.cells)
         raise InputError(f"layers[{index}].profile: not a profile: {type(prof).__name__}")
+
+    @staticmethod
+    def _table_cells(material, tab, mu_edges, x_left, k) -> dict:
+        """A table layer's cells from its mass averages ``tab`` (water: P on the Tait
+        curve at the mean V; a gas: E; otherwise the mass-averaged p)."""
+        E = tab["E"] if tab["E"] is not None else np.full(k, np.nan)
+        P = np.asarray(tab["p_avg"], dtype=float)
+        if isinstance(material, mats.Water):
+            params = mats.pack([material])
+            P = np.array([_tait_p(params, v) for v in tab["V"]])
+        return dict(mu_edges=mu_edges, V=tab["V"], u=tab["u"], E=E, P=P, x_left=x_left)
 
     def _probes(self):
         nodes, sides = [], []

@@ -5,7 +5,7 @@ the deck and the field."""
 from __future__ import annotations
 
 from .. import materials as mats
-from ..problem import BoundaryKind
+from ..problem import BoundaryKind, CJTaylorWave, Coordinate, TableProfile
 from .messages import fail, fmt
 
 
@@ -14,7 +14,8 @@ def check_geometry(geometry: str, layers, extents, gaps, left, used, gravity: fl
     """Refuse what the cylindrical and spherical scheme does not support: a domain
     starting below x = 0, a centre (a first layer starting at x = 0) without a left
     wall, solids (their hoop stresses are not modelled yet), gravity, gaps between
-    layers at t = 0 and non-uniform profiles."""
+    layers at t = 0, the planar CJ Taylor wave and tables given in r (a table in x, the
+    radius, is allowed: :func:`emuscl.profiles.radial_table_profile`)."""
     if geometry == "planar":
         return
     if gravity != 0.0:
@@ -26,9 +27,14 @@ def check_geometry(geometry: str, layers, extents, gaps, left, used, gravity: fl
             raise fail(src, f"layers[{i}].material", f"'{layer.material}' is a "
                        f"{material.model}: solids in {geometry} geometry need hoop stresses "
                        "(fluids only off planar)")
-        if layer.profile is not None:
-            raise fail(src, f"layers[{i}].profile", f"only uniform states in {geometry} "
-                       "geometry")
+        if isinstance(layer.profile, CJTaylorWave):
+            raise fail(src, f"layers[{i}].profile", f"cj_taylor_wave is the planar Taylor "
+                       f"wave (initiated at a free face); the {geometry} one, initiated at "
+                       "the centre, has no closed form (give it as a table in x)")
+        if isinstance(layer.profile, TableProfile) and (layer.profile.coord != Coordinate.X
+                                                        or layer.x is None):
+            raise fail(src, f"layers[{i}].profile", f"a table in {geometry} geometry is "
+                       "given in x (the radius) over a layer given in x")
         if gaps[i] > 0.0:
             raise fail(src, f"layers[{i}].x", f"a gap before a layer is planar only "
                        f"(run.geometry = \"{geometry}\")")

@@ -176,7 +176,13 @@ _REFERENCE_SECTIONS: list[tuple[str, type[BaseModel], str]] = [
      "first layer in `r` starts at the centre, r0 = 0); a layer given in `x` has cells of "
      "equal width in x. Off planar emuscl refuses (exit 2) solids (`solid`, "
      "`mie_gruneisen`: their hoop stresses are not modelled yet), `gravity`, gaps between "
-     "layers at t = 0 and non-uniform profiles; the output's `geometry` attribute records "
+     "layers at t = 0, `cj_taylor_wave` (the planar Taylor wave, initiated at a free "
+     "face; the cylindrical or spherical one is initiated at the centre and has no closed "
+     "form: give it as a table) and tables in `r`. A `table` in `x` is read with x the "
+     "radius: its cells keep the planar widths (equal int rho dx, as planar), their masses "
+     "are the exact int rho x^n dx of the table's piecewise-linear rho, and they hold the "
+     "mass averages of u, p and (gases) E in that mass, so a uniform table gives the "
+     "uniform layer. The output's `geometry` attribute records "
      "it (docs/theory.md, \"Cylindrical and spherical symmetry\")."),
     ("`run.frames` as a table", FrameSpacingModel,
      "Written inline: `frames = { count = 40 }` writes t = 0 and 40 frames t_end/40 apart "
