@@ -263,14 +263,17 @@ class EmusclCase:
         return {"L1_rho": result["L1_rho"], "steps": int(result["steps"]),
                 "t": float(result["t"])}
 
-    def timed(self) -> tuple[float, int]:
+    def timed(self) -> tuple[float, float, int]:
+        """(wall time of the stepping loop, CPU time of the whole run call, steps)."""
         from emuscl.simulation import Simulation
 
         sim = Simulation(self.problem)
+        cpu = time.process_time()
         sim.run(None, progress=False)
+        cpu = time.process_time() - cpu
         if abs(sim.t - T_END) > 1e-12:
             raise RuntimeError(f"emuscl stopped at t = {sim.t} instead of {T_END}")
-        return sim.wall_time, sim.steps
+        return sim.wall_time, cpu, sim.steps
 
 
 class PyclawCase:
@@ -317,15 +320,17 @@ class PyclawCase:
 
     def _run(self):
         claw = self.controller()
+        cpu = time.process_time()
         start = time.perf_counter()
         claw.run()
         wall = time.perf_counter() - start
+        cpu = time.process_time() - cpu
         if abs(claw.solution.t - T_END) > 1e-12:
             raise RuntimeError(f"{self.code} stopped at t = {claw.solution.t}")
-        return claw, wall
+        return claw, wall, cpu
 
     def warm_up(self) -> dict:
-        claw, _ = self._run()
+        claw, _, _ = self._run()
         state = claw.solution.state
         xc = state.grid.x.centers
         dx = state.grid.delta[0]
@@ -333,9 +338,9 @@ class PyclawCase:
         return {"L1_rho": float(np.sum(np.abs(state.q[0] - exact["rho"])) * dx),
                 "steps": int(claw.solver.status["numsteps"]), "t": float(claw.solution.t)}
 
-    def timed(self) -> tuple[float, int]:
-        claw, wall = self._run()
-        return wall, int(claw.solver.status["numsteps"])
+    def timed(self) -> tuple[float, float, int]:
+        claw, wall, cpu = self._run()
+        return wall, cpu, int(claw.solver.status["numsteps"])
 
 
 def make_cases(n: int, peer, rules=(("paper", CFL),)) -> list:
@@ -364,19 +369,21 @@ def measure(cases, repeat: int, budget: float | None = None, log=print,
             log(f"  {case.code:<12} N = {case.n:>6}: L1(rho) = {info['L1_rho']:.3e}, "
                 f"{info['steps']} steps (warm-up {info['warm_s']:.2f} s)")
         rows.append({"code": case.code, "N": case.n, "L1_rho": info["L1_rho"],
-                     "steps": info["steps"], "walls": [], "warm_s": info.get("warm_s")})
+                     "steps": info["steps"], "walls": [], "cpus": [], "warm_s": info.get("warm_s")})
     for _ in range(repeat):
         for case, row in zip(cases, rows):
             if budget is not None and row["walls"] and sum(row["walls"]) > budget:
                 continue
-            wall, steps = case.timed()
+            wall, cpu, steps = case.timed()
             if steps != row["steps"]:
                 raise RuntimeError(f"{case.code}, N = {case.n}: {steps} steps timed, "
                                    f"{row['steps']} in the warm-up")
             row["walls"].append(wall)
+            row["cpus"].append(cpu)
     for row in rows:
         best = min(row["walls"])
         row["wall_s"] = best
+        row["cpu_s"] = min(row["cpus"])
         row["spread"] = max(row["walls"]) / best - 1.0
         row["cell_updates_per_s"] = row["N"] * row["steps"] / best
         log(f"  {row['code']:<12} N = {row['N']:>6}: best {best:.3f} s of "
@@ -409,12 +416,12 @@ def time_to_accuracy(code: str, make_case, rows: list[dict], search, tolerance: 
                 continue
         if row["L1_rho"] <= tolerance:
             return {"code": code, "reached": True, "N": n, "L1_rho": row["L1_rho"],
-                    "steps": row["steps"], "wall_s": row["wall_s"],
+                    "steps": row["steps"], "wall_s": row["wall_s"], "cpu_s": row["cpu_s"],
                     "runs": len(row["walls"]), "tried": tried}
         tried.append((n, row["L1_rho"]))
     n, err = tried[-1]
     return {"code": code, "reached": False, "N": n, "L1_rho": err, "steps": None,
-            "wall_s": math.nan, "runs": 0, "tried": tried}
+            "wall_s": math.nan, "cpu_s": math.nan, "runs": 0, "tried": tried}
 
 
 # ------------------------------------------------------------------ report
@@ -429,20 +436,23 @@ def targets(rows: list[dict], accuracy: list[dict], target_n: int) -> list[dict]
     out = []
     for code in codes:
         e, roe = acc.get(code), acc.get(ROE)
-        ratio = None
+        ratio = ratio_cpu = None
         if e and roe and e["reached"] and roe["reached"]:
             ratio = roe["wall_s"] / e["wall_s"]
+            ratio_cpu = roe["cpu_s"] / e["cpu_s"]
         out.append({"target": f"time to L1(rho) <= tol: PyClaw Roe / {code}",
-                    "goal": f">= {TARGET_TIME_RATIO:g}", "ratio": ratio,
+                    "goal": f">= {TARGET_TIME_RATIO:g}", "ratio": ratio, "ratio_cpu": ratio_cpu,
                     "met": None if ratio is None else ratio >= TARGET_TIME_RATIO,
                     "factor": None if ratio is None else TARGET_TIME_RATIO / ratio})
     for code in codes:
         e, roe = by.get((code, target_n)), by.get((ROE, target_n))
-        ratio = None
+        ratio = ratio_cpu = None
         if e and roe:
             ratio = e["cell_updates_per_s"] / roe["cell_updates_per_s"]
+            ratio_cpu = roe["cpu_s"] / roe["steps"] * e["steps"] / e["cpu_s"]
         out.append({"target": f"cell-updates/s at N = {target_n:,}, one core: {code} / "
                               "PyClaw Roe", "goal": ">= 1", "ratio": ratio,
+                    "ratio_cpu": ratio_cpu,
                     "met": None if ratio is None else ratio >= TARGET_RATE_RATIO,
                     "factor": None if ratio is None else TARGET_RATE_RATIO / ratio})
     return out
@@ -464,35 +474,37 @@ def _fmt(value, spec, missing="n/a"):
 
 
 def _table_lines(report) -> tuple[list, list[list[str]]]:
-    heads = ["code", "N", "steps", "best wall (s)", "M cell-updates/s", "L1(rho)", "runs",
-             "spread"]
+    heads = ["code", "N", "steps", "best wall (s)", "best CPU (s)", "M cell-updates/s",
+             "L1(rho)", "runs", "spread"]
     cells = [[r["code"], f"{r['N']:,}", f"{r['steps']:,}", f"{r['wall_s']:.3f}",
-              f"{r['cell_updates_per_s'] / 1e6:.2f}", f"{r['L1_rho']:.3e}",
+              f"{r['cpu_s']:.3f}", f"{r['cell_updates_per_s'] / 1e6:.2f}", f"{r['L1_rho']:.3e}",
               str(len(r["walls"])), f"{100 * r['spread']:.0f}%"] for r in report["rows"]]
     return heads, cells
 
 
 def _accuracy_lines(report) -> tuple[list, list[list[str]]]:
     heads = ["code", f"smallest N with L1(rho) <= {report['tolerance']:g}", "L1(rho)",
-             "steps", "best wall (s)", "runs"]
+             "steps", "best wall (s)", "best CPU (s)", "runs"]
     cells = []
     for a in report["accuracy"]:
         if a["reached"]:
             cells.append([a["code"], f"{a['N']:,}", f"{a['L1_rho']:.3e}", f"{a['steps']:,}",
-                          f"{a['wall_s']:.3f}", str(a["runs"])])
+                          f"{a['wall_s']:.3f}", f"{a['cpu_s']:.3f}", str(a["runs"])])
         else:
             cells.append([a["code"], f"not reached (N <= {a['N']:,})", f"{a['L1_rho']:.3e}",
-                          "-", "-", "-"])
+                          "-", "-", "-", "-"])
     return heads, cells
 
 
 def _target_lines(report) -> tuple[list, list[list[str]]]:
-    heads = ["target", "goal", "measured", "met", "factor to go"]
+    heads = ["target", "goal", "measured (wall)", "met", "factor to go",
+             "measured (CPU time)"]
     cells = []
     for t in report["targets"]:
         met = "n/a" if t["met"] is None else ("yes" if t["met"] else "no")
         factor = "-" if t["met"] in (None, True) else f"{t['factor']:.2f}x"
-        cells.append([t["target"], t["goal"], _fmt(t["ratio"], ".3f"), met, factor])
+        cells.append([t["target"], t["goal"], _fmt(t["ratio"], ".3f"), met, factor,
+                      _fmt(t.get("ratio_cpu"), ".3f")])
     return heads, cells
 
 
@@ -549,7 +561,11 @@ def markdown_rows(report: dict | None = None) -> str:
               "with `step_rule = \"godunov\"`, PyClaw's max(|u| + c) dt / dx <= CFL: at the "
               "same CFL emuscl's paper rule takes about 2.5x the steps. L1(rho) is over x against the exact "
               "solution; \"runs\" counts the timed runs after the warm-up, \"spread\" is the "
-              "slowest over the best, minus one. "
+              "slowest over the best, minus one. \"best CPU\" is the least process CPU "
+              "time of a timed run (emuscl: the whole `Simulation.run` call, the initial "
+              "frame and the temporary file included; PyClaw: `Controller.run`): on a machine "
+              "shared with other jobs it is less disturbed than the wall time, which counts "
+              "the time the process waits for a core. "
               "Generated by `python benchmarks/peers.py`."]
     return "\n".join(parts) + "\n"
 

@@ -318,14 +318,26 @@ def _m_spall_depth(ds, problem, probe, run_time):
     spalled = layer[nodes[0]]  # node i sits between cells i - 1 and i (same layer here)
     nodes = nodes[layer[nodes] == spalled]
     top = int(np.flatnonzero(layer == spalled)[-1]) + 1  # the layer's right end node
-    prefix = Simulation(problem).run(None, progress=False, max_steps=steps)
-    try:
-        xm = np.asarray(prefix["x_minus"].values[-1])
-        xp = np.asarray(prefix["x_plus"].values[-1])
-    finally:
-        prefix.close()
+    xm, xp = _node_positions_after(Simulation(problem), steps)
     centre = 0.5 * (xm[nodes] + xp[nodes])
     return float(np.mean(xm[top] - centre))
+
+
+def _node_positions_after(sim, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """(x_minus, x_plus) of the nodes after the first ``steps`` steps of ``sim``'s run,
+    stepped in memory: the steps of :meth:`~emuscl.simulation.Simulation.run` (the grid
+    steps towards t_end whatever its chunks and frames), without its file."""
+    from .scheme.driver import advance_until
+    from .scheme.grid import N_XM, N_XP, STEP_OK
+
+    grid, work, t, taken = sim.grid, sim.workspace, sim.t, 0
+    t_end = sim.problem.t_end
+    while taken < steps and t < t_end:
+        chunk = advance_until(grid, work, t, t_end, sim.settings, max_steps=steps - taken)
+        if chunk.status != STEP_OK:
+            raise sim._failure(chunk.status, chunk.t, work.failure, work.faces, None)
+        t, taken = chunk.t, taken + chunk.steps
+    return grid.node_f[N_XM].copy(), grid.node_f[N_XP].copy()
 
 
 def _step_max(name):
