@@ -91,27 +91,37 @@ def _env(tree: Path, cache: str) -> dict:
 
 
 def _wall(argv, env) -> float:
+    return _wall_cpu(argv, env)[0]
+
+
+def _wall_cpu(argv, env) -> tuple[float, float]:
+    """(wall time, user + system CPU time) of a command, its children included."""
     start = time.perf_counter()
-    subprocess.run(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                   check=False)
-    return time.perf_counter() - start
+    proc = subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    _, _, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - start
+    proc.returncode = 0  # reaped by wait4
+    return wall, usage.ru_utime + usage.ru_stime
 
 
-def command_times(trees, repeat: int, work: Path) -> dict:
-    """label -> [best wall time per tree] (s)."""
+def command_times(trees, repeat: int, work: Path) -> tuple[dict, dict]:
+    """(label -> [best wall time per tree], label -> [least CPU time per tree]) (s)."""
     sod = work / "sod100.toml"
     sod.write_text(SOD_DECK)
     table = commands(sod, work / "sod100.nc")
     envs = [_env(tree, str(work / f"pyc{i}")) for i, tree in enumerate(trees)]
     best = {label: [float("inf")] * len(trees) for label in table}
+    cpu = {label: [float("inf")] * len(trees) for label in table}
     for warm in (True, False):
         for _ in range(1 if warm else repeat):
             for label, (args, _target) in table.items():
                 for i, env in enumerate(envs):
-                    t = _wall([sys.executable, "-m", "emuscl", *args], env)
+                    t, c = _wall_cpu([sys.executable, "-m", "emuscl", *args], env)
                     if not warm:
                         best[label][i] = min(best[label][i], t)
-    return best
+                        cpu[label][i] = min(cpu[label][i], c)
+    return best, cpu
 
 
 def _phase_script(upto: int) -> str:
@@ -195,17 +205,25 @@ def _commit(tree: Path) -> str:
     return done.stdout.strip() or tree.name
 
 
-def markdown(trees, best, phases, load: str) -> str:
+def markdown(trees, best, phases, load: str, cpu: dict | None = None) -> str:
     names = ["before", "after"] if len(trees) == 2 else [t.name for t in trees]
     commits = ", ".join(f"{n}: {_commit(t)}" for n, t in zip(names, trees, strict=True))
+    cpu = cpu or {}
     lines = [ABOUT, f"Trees: {commits}. Load average during the run: {load}.", "",
-             "| command | " + " | ".join(f"{n} (s)" for n in names) + " | target (s) |",
-             "|---|" + "---:|" * len(trees) + "---:|"]
+             "| command | " + " | ".join(f"{n} (s)" for n in names)
+             + (" | " + " | ".join(f"{n}, CPU (s)" for n in names) if cpu else "")
+             + " | target (s) |",
+             "|---|" + "---:|" * (len(trees) * (2 if cpu else 1)) + "---:|"]
     sod = Path("sod100.toml")
     for label, times in best.items():
         target = commands(sod, sod)[label][1]
         lines.append(f"| `{label}` | " + " | ".join(f"{t:.2f}" for t in times)
+                     + ("".join(f" | {c:.2f}" for c in cpu[label]) if cpu else "")
                      + f" | {'' if target is None else f'< {target:g}'} |")
+    if cpu:
+        lines += ["", "CPU: the least user + system time of a run of the command (its "
+                  "children included); the wall time also counts the waits for a core on "
+                  "a shared machine, the CPU time does not."]
     lines += ["", "Where the time of `emuscl riemann --json` goes (the last tree; each phase "
               "timed in a fresh process after the earlier ones):", "",
               "| phase | time (s) |", "|---|---:|"]
@@ -223,15 +241,20 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="emuscl-startup-") as tmp:
         work = Path(tmp)
         load_before = os.getloadavg()
-        best = command_times(trees, args.repeat, work)
+        best, cpu = command_times(trees, args.repeat, work)
         phases = phase_times(trees[-1], args.repeat, work)
         load_after = os.getloadavg()
     load = (f"{load_before[0]:.2f} at the start, {load_after[0]:.2f} at the end "
             f"({os.cpu_count()} cores)")
-    text = markdown(trees, best, phases, load)
+    text = markdown(trees, best, phases, load, cpu)
     out = ROOT / "benchmarks" / "results" / "startup.md"
     out.parent.mkdir(exist_ok=True)
     out.write_text(text)
+    sod = Path("sod100.toml")
+    out.with_suffix(".json").write_text(json.dumps(
+        {"load": load, "commands": {label: {"wall": best[label][-1], "cpu": cpu[label][-1],
+                                            "target": commands(sod, sod)[label][1]}
+                                    for label in best}}, indent=1) + "\n")
     print(text)
     print(json.dumps({k: v for k, v in best.items()}), file=sys.stderr)
     return 0

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import json
 import os
 import platform
 import sys
@@ -218,6 +219,8 @@ def main(argv=None) -> int:
     if output is not None:
         output.parent.mkdir(parents=True, exist_ok=True)
         output.write_text(text, encoding="utf-8")
+        output.with_suffix(".json").write_text(json.dumps(report, indent=1) + "\n",
+                                               encoding="utf-8")
         print(f"wrote {output}")
     print(summary(report))
     return 0

@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("script", ["bench_scheme.py", "bench_riemann.py", "profile_step.py",
-                                    "bench_plots.py"])
+                                    "bench_plots.py", "cold_compile.py"])
 def test_benchmark_quick(script):
     proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), "--quick"],
                           capture_output=True, text=True, cwd=ROOT, timeout=300)
