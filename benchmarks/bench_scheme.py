@@ -463,6 +463,9 @@ def targets_lines(data: dict, blocks: dict) -> list[str]:
              "times are less disturbed by it than the wall times).", "",
              "| target | goal | measured | met | measured by (load) |", "|---|---|---|---|---|"]
     lines += [f"| {t} | {g} | {m} | {ok} | {w} |" for t, g, m, ok, w in rows]
+    notes = RESULTS / "issue18_notes.md"  # the analysis of the misses, written by hand
+    if notes.exists():
+        lines += ["", notes.read_text().strip()]
     return lines
 
 
