@@ -501,10 +501,11 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--repeat", type=int, default=2)
-    parser.add_argument("--sections", type=lambda t: [x.strip() for x in t.split(",")],
+    parser.add_argument("--sections", type=lambda t: [x.strip() for x in t.split(",") if x.strip()],
                         default=list(SECTIONS), metavar="NAME,...",
-                        help=f"measure only these ({', '.join(SECTIONS)}; default all) and "
-                             "keep the others of docs/performance.md")
+                        help=f"measure only these ({', '.join(SECTIONS)}; default all; "
+                             "'' for none: the page is only rebuilt) and keep the others "
+                             "of docs/performance.md")
     parser.add_argument("--no-write", action="store_true", help="print the page only")
     args = parser.parse_args(argv)
     unknown = set(args.sections) - set(SECTIONS)
