@@ -392,7 +392,7 @@ def targets_lines(data: dict, blocks: dict) -> list[str]:
     peers = RESULTS / "peers.md"
     if peers.exists():
         text = peers.read_text()
-        load = re.search(r"load average at start ([0-9. ]+?)\.", text)
+        load = re.search(r"load average at start ([0-9.]+ [0-9.]+ [0-9.]+)", text)
         where = "peers.md" + (f" (load {load.group(1).strip()})" if load else "")
         for target, goal, wall, cpu in _peer_targets(text):
             value = None if wall == "n/a" else float(wall)
