@@ -431,10 +431,14 @@ def targets_lines(data: dict, blocks: dict) -> list[str]:
     if sweep.exists():
         r = json.loads(sweep.read_text())
         where = f"sweep_scaling.md (load {r['load_start']} -> {r['load_end']})"
-        rows.append(("sweep of 10 flyer-plate cases: 2 workers / 1 worker, cases/s", ">= 1.7",
-                     f"{r['ratio']:.2f}", _met(r["ratio"], ">= 1.7"), where))
+        loaded = max(float(r[k].split()[0]) for k in ("load_start", "load_end")) >= 1.0
+        caveat = " (under load: not a fair measurement)" if loaded else ""
+        rows.append((f"sweep of {r['cases']} flyer-plate cases: 2 workers / 1 worker, cases/s",
+                     ">= 1.7", f"{r['ratio']:.2f}", _met(r["ratio"], ">= 1.7") + caveat, where))
         rows.append(("Dask overhead per case against a plain loop (ms)", "< 20",
-                     f"{1e3 * r['overhead']:+.1f}", _met(1e3 * r["overhead"], "< 20"), where))
+                     f"{1e3 * r['overhead']:+.1f} ({1e3 * r['outside_tasks']:.1f} outside the "
+                     "tasks)", ("n/a (negative)" if r["overhead"] < 0 else
+                                _met(1e3 * r["overhead"], "< 20")) + caveat, where))
     par = data.get("parallel")
     par_block = _block(blocks, SECTIONS["parallel"])
     par_load = par.get("load") if par else (

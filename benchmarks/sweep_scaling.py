@@ -162,10 +162,24 @@ def measure(cases: int, repeat: int, log=print) -> dict:
             "machine": f"{platform.python_version()}, {os.cpu_count()} cores"}
 
 
+QUIET_LOAD = 1.0  # a load average above this shares the two cores with other jobs
+
+
+def quiet(r: dict) -> bool:
+    """Whether the machine was quiet enough for the 2-worker ratio (load at start and end)."""
+    try:
+        return max(float(r[k].split()[0]) for k in ("load_start", "load_end")) < QUIET_LOAD
+    except (ValueError, IndexError):  # pragma: no cover - no load average
+        return False
+
+
 def summary(r: dict) -> str:
     """The one-line summary."""
     ratio_met = "met" if r["ratio"] >= TARGET_RATIO else "not met"
-    over_met = "met" if r["overhead"] < TARGET_OVERHEAD else "not met"
+    over_met = "met" if 0.0 <= r["overhead"] < TARGET_OVERHEAD else (
+        "not met" if r["overhead"] >= TARGET_OVERHEAD else "not measurable (negative)")
+    if not quiet(r):
+        ratio_met += f", but under load (above {QUIET_LOAD:g}): re-run on a quiet machine"
     return (f"sweep_scaling: {r['cases']} cases: loop {r['cases'] / r['loop']:.2f}, 1 worker "
             f"{r['cases'] / r['one']:.2f}, 2 workers {r['cases'] / r['two']:.2f} cases/s; "
             f"2/1 workers {r['ratio']:.2f} (target >= {TARGET_RATIO:g}: {ratio_met}); Dask "
