@@ -392,7 +392,7 @@ def targets_lines(data: dict, blocks: dict) -> list[str]:
     peers = RESULTS / "peers.md"
     if peers.exists():
         text = peers.read_text()
-        load = re.search(r"load average at start ([0-9.]+ [0-9.]+ [0-9.]+)", text)
+        load = re.search(r"load average at start (\d+\.\d+ \d+\.\d+ \d+\.\d+)", text)
         where = "peers.md" + (f" (load {load.group(1).strip()})" if load else "")
         for target, goal, wall, cpu in _peer_targets(text):
             value = None if wall == "n/a" else float(wall)
@@ -450,17 +450,19 @@ def targets_lines(data: dict, blocks: dict) -> list[str]:
                  f"{_fmt(speedup)}, bitwise equal: {bitwise}",
                  "yes" if speedup is not None and speedup >= 1.7 and bitwise == "True" else
                  ("n/a" if speedup is None else "no"),
-                 "below" + (f" (load {par_load})" if par_load else "")))
+                 "below" + (f" (load {par_load})" if par_load else "")
+                 + ("" if par else " (kept, not re-measured)")))
     grow = data.get("growth")
     grow_block = _block(blocks, SECTIONS["growth"])
     slope_t = grow["slope_time"] if grow else _number(r"slope of time: ([0-9.]+)", grow_block)
     slope_m = grow["slope_memory"] if grow else _number(r"of memory: ([0-9.]+)", grow_block)
+    kept = "" if grow else " (kept, not re-measured)"
     rows.append(("O(N^2) growth: log-log slope of time", "2.0 +- 0.15", _fmt(slope_t),
                  "n/a" if slope_t is None else ("yes" if abs(slope_t - 2.0) <= 0.15 else "no"),
-                 "below"))
+                 "below" + kept))
     rows.append(("linear memory: log-log slope of memory", "1 (linear)", _fmt(slope_m),
                  "n/a" if slope_m is None else ("yes" if abs(slope_m - 1.0) <= 0.1 else "no"),
-                 "below"))
+                 "below" + kept))
     lines = [TARGETS_HEADING, "",
              "Every target of issue 18 with its last measurement on this machine (2 cores "
              "shared with other jobs: the load average is that of the measurement; the CPU "
