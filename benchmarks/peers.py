@@ -31,7 +31,10 @@ kept. **Time to accuracy**: for each code the smallest N of 1,000, 1,400, 2,000,
 4,000, 5,600, 8,000 (``--search``) with L1(rho) <= 2e-4, and the best wall time of that
 run. Sizes of the search that are not in the table are first run once for their L1 (the
 warm-up); the one that reaches the tolerance is then timed like the table's, but its
-repeats stop once they add up to ``--budget`` seconds (default 60).
+repeats stop once they add up to ``--budget`` seconds (default 60). The sizes that reach
+it are then timed again, all codes interleaved (:func:`retime_together`: their first
+timings come from different phases of the run, under different loads); those times are
+the table's.
 
 emuscl runs on one thread (``EMUSCL_THREADS=1``, read by
 :func:`emuscl.scheme.driver.threads_for`; ``--threads`` changes it); PyClaw is serial. The
@@ -432,6 +435,21 @@ def time_to_accuracy(code: str, make_case, rows: list[dict], search, tolerance: 
             "wall_s": math.nan, "cpu_s": math.nan, "runs": 0, "tried": tried}
 
 
+def retime_together(accuracy: list[dict], makers: dict, repeat: int, budget: float,
+                    log=print) -> None:
+    """Time the sizes that reached the tolerance again, all codes interleaved in one
+    :func:`measure` (their first timings come from different phases of the run, the table
+    or the search, under whatever load each phase had), and keep these times."""
+    reached = [a for a in accuracy if a["reached"]]
+    if len(reached) < 2:
+        return
+    log("time to accuracy, the sizes that reach it timed again together:")
+    cases = [makers[a["code"]](a["N"]) for a in reached]
+    warm = [{"L1_rho": a["L1_rho"], "steps": a["steps"]} for a in reached]
+    for a, row in zip(reached, measure(cases, repeat, budget, log=log, warm=warm)):
+        a.update(wall_s=row["wall_s"], cpu_s=row["cpu_s"], runs=len(row["walls"]))
+
+
 # ------------------------------------------------------------------ report
 
 
@@ -629,6 +647,7 @@ def run(quick: bool = False, repeat: int | None = None, threads: int = 1,
     for code, make in makers:
         report["accuracy"].append(time_to_accuracy(code, make, report["rows"], search,
                                                    tolerance, repeat, budget, log=log))
+    retime_together(report["accuracy"], dict(makers), repeat, budget, log=log)
     if pyclaw is not None:
         report["targets"] = targets(report["rows"], report["accuracy"], max(sizes))
     return report
