@@ -31,7 +31,10 @@ kept. **Time to accuracy**: for each code the smallest N of 1,000, 1,400, 2,000,
 4,000, 5,600, 8,000 (``--search``) with L1(rho) <= 2e-4, and the best wall time of that
 run. Sizes of the search that are not in the table are first run once for their L1 (the
 warm-up); the one that reaches the tolerance is then timed like the table's, but its
-repeats stop once they add up to ``--budget`` seconds (default 60).
+repeats stop once they add up to ``--budget`` seconds (default 60). The sizes that reach
+it are then timed again, all codes interleaved (:func:`retime_together`: their first
+timings come from different phases of the run, under different loads); those times are
+the table's.
 
 emuscl runs on one thread (``EMUSCL_THREADS=1``, read by
 :func:`emuscl.scheme.driver.threads_for`; ``--threads`` changes it); PyClaw is serial. The
@@ -263,14 +266,25 @@ class EmusclCase:
         return {"L1_rho": result["L1_rho"], "steps": int(result["steps"]),
                 "t": float(result["t"])}
 
-    def timed(self) -> tuple[float, int]:
+    def timed(self) -> tuple[float, float, int]:
+        """(wall and CPU time of the stepping loop, steps)."""
         from emuscl.simulation import Simulation
 
         sim = Simulation(self.problem)
+        loop, cpu = sim._loop, []
+
+        def timed_loop(*args, **kwargs):  # the loop .wall_time measures, on the CPU clock
+            start = time.process_time()
+            try:
+                return loop(*args, **kwargs)
+            finally:
+                cpu.append(time.process_time() - start)
+
+        sim._loop = timed_loop
         sim.run(None, progress=False)
         if abs(sim.t - T_END) > 1e-12:
             raise RuntimeError(f"emuscl stopped at t = {sim.t} instead of {T_END}")
-        return sim.wall_time, sim.steps
+        return sim.wall_time, cpu[0], sim.steps
 
 
 class PyclawCase:
@@ -317,15 +331,17 @@ class PyclawCase:
 
     def _run(self):
         claw = self.controller()
+        cpu = time.process_time()
         start = time.perf_counter()
         claw.run()
         wall = time.perf_counter() - start
+        cpu = time.process_time() - cpu
         if abs(claw.solution.t - T_END) > 1e-12:
             raise RuntimeError(f"{self.code} stopped at t = {claw.solution.t}")
-        return claw, wall
+        return claw, wall, cpu
 
     def warm_up(self) -> dict:
-        claw, _ = self._run()
+        claw, _, _ = self._run()
         state = claw.solution.state
         xc = state.grid.x.centers
         dx = state.grid.delta[0]
@@ -333,9 +349,9 @@ class PyclawCase:
         return {"L1_rho": float(np.sum(np.abs(state.q[0] - exact["rho"])) * dx),
                 "steps": int(claw.solver.status["numsteps"]), "t": float(claw.solution.t)}
 
-    def timed(self) -> tuple[float, int]:
-        claw, wall = self._run()
-        return wall, int(claw.solver.status["numsteps"])
+    def timed(self) -> tuple[float, float, int]:
+        claw, wall, cpu = self._run()
+        return wall, cpu, int(claw.solver.status["numsteps"])
 
 
 def make_cases(n: int, peer, rules=(("paper", CFL),)) -> list:
@@ -364,19 +380,21 @@ def measure(cases, repeat: int, budget: float | None = None, log=print,
             log(f"  {case.code:<12} N = {case.n:>6}: L1(rho) = {info['L1_rho']:.3e}, "
                 f"{info['steps']} steps (warm-up {info['warm_s']:.2f} s)")
         rows.append({"code": case.code, "N": case.n, "L1_rho": info["L1_rho"],
-                     "steps": info["steps"], "walls": [], "warm_s": info.get("warm_s")})
+                     "steps": info["steps"], "walls": [], "cpus": [], "warm_s": info.get("warm_s")})
     for _ in range(repeat):
         for case, row in zip(cases, rows):
             if budget is not None and row["walls"] and sum(row["walls"]) > budget:
                 continue
-            wall, steps = case.timed()
+            wall, cpu, steps = case.timed()
             if steps != row["steps"]:
                 raise RuntimeError(f"{case.code}, N = {case.n}: {steps} steps timed, "
                                    f"{row['steps']} in the warm-up")
             row["walls"].append(wall)
+            row["cpus"].append(cpu)
     for row in rows:
         best = min(row["walls"])
         row["wall_s"] = best
+        row["cpu_s"] = min(row["cpus"])
         row["spread"] = max(row["walls"]) / best - 1.0
         row["cell_updates_per_s"] = row["N"] * row["steps"] / best
         log(f"  {row['code']:<12} N = {row['N']:>6}: best {best:.3f} s of "
@@ -409,12 +427,27 @@ def time_to_accuracy(code: str, make_case, rows: list[dict], search, tolerance: 
                 continue
         if row["L1_rho"] <= tolerance:
             return {"code": code, "reached": True, "N": n, "L1_rho": row["L1_rho"],
-                    "steps": row["steps"], "wall_s": row["wall_s"],
+                    "steps": row["steps"], "wall_s": row["wall_s"], "cpu_s": row["cpu_s"],
                     "runs": len(row["walls"]), "tried": tried}
         tried.append((n, row["L1_rho"]))
     n, err = tried[-1]
     return {"code": code, "reached": False, "N": n, "L1_rho": err, "steps": None,
-            "wall_s": math.nan, "runs": 0, "tried": tried}
+            "wall_s": math.nan, "cpu_s": math.nan, "runs": 0, "tried": tried}
+
+
+def retime_together(accuracy: list[dict], makers: dict, repeat: int, budget: float,
+                    log=print) -> None:
+    """Time the sizes that reached the tolerance again, all codes interleaved in one
+    :func:`measure` (their first timings come from different phases of the run, the table
+    or the search, under whatever load each phase had), and keep these times."""
+    reached = [a for a in accuracy if a["reached"]]
+    if len(reached) < 2:
+        return
+    log("time to accuracy, the sizes that reach it timed again together:")
+    cases = [makers[a["code"]](a["N"]) for a in reached]
+    warm = [{"L1_rho": a["L1_rho"], "steps": a["steps"]} for a in reached]
+    for a, row in zip(reached, measure(cases, repeat, budget, log=log, warm=warm)):
+        a.update(wall_s=row["wall_s"], cpu_s=row["cpu_s"], runs=len(row["walls"]))
 
 
 # ------------------------------------------------------------------ report
@@ -429,20 +462,23 @@ def targets(rows: list[dict], accuracy: list[dict], target_n: int) -> list[dict]
     out = []
     for code in codes:
         e, roe = acc.get(code), acc.get(ROE)
-        ratio = None
+        ratio = ratio_cpu = None
         if e and roe and e["reached"] and roe["reached"]:
             ratio = roe["wall_s"] / e["wall_s"]
+            ratio_cpu = roe["cpu_s"] / e["cpu_s"]
         out.append({"target": f"time to L1(rho) <= tol: PyClaw Roe / {code}",
-                    "goal": f">= {TARGET_TIME_RATIO:g}", "ratio": ratio,
+                    "goal": f">= {TARGET_TIME_RATIO:g}", "ratio": ratio, "ratio_cpu": ratio_cpu,
                     "met": None if ratio is None else ratio >= TARGET_TIME_RATIO,
                     "factor": None if ratio is None else TARGET_TIME_RATIO / ratio})
     for code in codes:
         e, roe = by.get((code, target_n)), by.get((ROE, target_n))
-        ratio = None
+        ratio = ratio_cpu = None
         if e and roe:
             ratio = e["cell_updates_per_s"] / roe["cell_updates_per_s"]
+            ratio_cpu = roe["cpu_s"] / roe["steps"] * e["steps"] / e["cpu_s"]
         out.append({"target": f"cell-updates/s at N = {target_n:,}, one core: {code} / "
                               "PyClaw Roe", "goal": ">= 1", "ratio": ratio,
+                    "ratio_cpu": ratio_cpu,
                     "met": None if ratio is None else ratio >= TARGET_RATE_RATIO,
                     "factor": None if ratio is None else TARGET_RATE_RATIO / ratio})
     return out
@@ -464,35 +500,37 @@ def _fmt(value, spec, missing="n/a"):
 
 
 def _table_lines(report) -> tuple[list, list[list[str]]]:
-    heads = ["code", "N", "steps", "best wall (s)", "M cell-updates/s", "L1(rho)", "runs",
-             "spread"]
+    heads = ["code", "N", "steps", "best wall (s)", "best CPU (s)", "M cell-updates/s",
+             "L1(rho)", "runs", "spread"]
     cells = [[r["code"], f"{r['N']:,}", f"{r['steps']:,}", f"{r['wall_s']:.3f}",
-              f"{r['cell_updates_per_s'] / 1e6:.2f}", f"{r['L1_rho']:.3e}",
+              f"{r['cpu_s']:.3f}", f"{r['cell_updates_per_s'] / 1e6:.2f}", f"{r['L1_rho']:.3e}",
               str(len(r["walls"])), f"{100 * r['spread']:.0f}%"] for r in report["rows"]]
     return heads, cells
 
 
 def _accuracy_lines(report) -> tuple[list, list[list[str]]]:
     heads = ["code", f"smallest N with L1(rho) <= {report['tolerance']:g}", "L1(rho)",
-             "steps", "best wall (s)", "runs"]
+             "steps", "best wall (s)", "best CPU (s)", "runs"]
     cells = []
     for a in report["accuracy"]:
         if a["reached"]:
             cells.append([a["code"], f"{a['N']:,}", f"{a['L1_rho']:.3e}", f"{a['steps']:,}",
-                          f"{a['wall_s']:.3f}", str(a["runs"])])
+                          f"{a['wall_s']:.3f}", f"{a['cpu_s']:.3f}", str(a["runs"])])
         else:
             cells.append([a["code"], f"not reached (N <= {a['N']:,})", f"{a['L1_rho']:.3e}",
-                          "-", "-", "-"])
+                          "-", "-", "-", "-"])
     return heads, cells
 
 
 def _target_lines(report) -> tuple[list, list[list[str]]]:
-    heads = ["target", "goal", "measured", "met", "factor to go"]
+    heads = ["target", "goal", "measured (wall)", "met", "factor to go",
+             "measured (CPU time)"]
     cells = []
     for t in report["targets"]:
         met = "n/a" if t["met"] is None else ("yes" if t["met"] else "no")
         factor = "-" if t["met"] in (None, True) else f"{t['factor']:.2f}x"
-        cells.append([t["target"], t["goal"], _fmt(t["ratio"], ".3f"), met, factor])
+        cells.append([t["target"], t["goal"], _fmt(t["ratio"], ".3f"), met, factor,
+                      _fmt(t.get("ratio_cpu"), ".3f")])
     return heads, cells
 
 
@@ -549,7 +587,12 @@ def markdown_rows(report: dict | None = None) -> str:
               "with `step_rule = \"godunov\"`, PyClaw's max(|u| + c) dt / dx <= CFL: at the "
               "same CFL emuscl's paper rule takes about 2.5x the steps. L1(rho) is over x against the exact "
               "solution; \"runs\" counts the timed runs after the warm-up, \"spread\" is the "
-              "slowest over the best, minus one. "
+              "slowest over the best, minus one. \"best CPU\" is the least process CPU "
+              "time of a timed run (emuscl: the run loop of `Simulation.run` that its "
+              "wall time measures, the file's creation and reading back excluded; PyClaw: "
+              "`Controller.run`): on a machine "
+              "shared with other jobs it is less disturbed than the wall time, which counts "
+              "the time the process waits for a core. "
               "Generated by `python benchmarks/peers.py`."]
     return "\n".join(parts) + "\n"
 
@@ -604,6 +647,7 @@ def run(quick: bool = False, repeat: int | None = None, threads: int = 1,
     for code, make in makers:
         report["accuracy"].append(time_to_accuracy(code, make, report["rows"], search,
                                                    tolerance, repeat, budget, log=log))
+    retime_together(report["accuracy"], dict(makers), repeat, budget, log=log)
     if pyclaw is not None:
         report["targets"] = targets(report["rows"], report["accuracy"], max(sizes))
     return report

@@ -30,8 +30,9 @@ BALL = {
 def test_geometric_sources_vanish_at_a_gas_free_border():
     """At a gas's free border C* = 0 and V* = inf: rho c^2 = C*^2 V* and c = C* V* are 0,
     so are the sources (not 0 * inf = nan)."""
-    assert border_velocity_source(GEOMETRY_SPHERICAL, 0.02, 0.0, math.inf, 500.0, 1) == 0.0
-    assert pressure_source(GEOMETRY_SPHERICAL, 0.0, math.inf, 500.0, 0.02) == 0.0
+    assert border_velocity_source(GEOMETRY_SPHERICAL, 0.02, 0.0, math.inf, 500.0, 1, 0.0,
+                                  0.0) == 0.0
+    assert pressure_source(GEOMETRY_SPHERICAL, 0.0, math.inf, 500.0, 0.02, 0.0) == 0.0
 
 
 def test_expanding_spherical_gas_ball_opens_and_closes_a_vacuum_near_the_centre():

@@ -14,10 +14,14 @@ the step); for fluids it is the radial pressure.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
-from ..jit import INLINE
-from .grid import GEOMETRY_CYLINDRICAL, GEOMETRY_PLANAR, N_XM, N_XP
+from ..deviator import deviator_update, hoop_pressure as stress_hoop_pressure, hoop_strain
+from ..jit import INLINE, JIT
+from ..materials import PHASE, SHEAR_G, SOLID, YIELD_Y
+from .grid import C_DM, C_TAU, C_TAU_TZ, C_V, GEOMETRY_CYLINDRICAL, GEOMETRY_PLANAR, N_XM, N_XP
 
 
 @njit(**INLINE)
@@ -52,13 +56,51 @@ def local_mass(geometry, dm, x_left, x_right):
 
 
 @njit(**INLINE)
-def hoop_pressure(params, row, cell_f, j, p_left, p_right):
-    """Cell j's hoop pressure P_thetatheta over the step, from its state (``cell_f``, the
-    step's start; material row ``row``) and the time-averaged pressures <P> of its two
-    nodes. For a fluid it is its radial pressure: the mean of the two node values
-    (second order on smooth data, and exactly P when both are P, so a uniform state at
-    rest stays at rest; docs/theory.md measures the alternatives)."""
-    return 0.5 * (p_left + p_right)
+def geometric_volume(geometry, V, dt, dm, x_left, x_right, u_left, u_right):
+    """(V', Abar_L, Abar_R): the cell's volume after the step, V' = V + (dt/dm) (Abar_R
+    <u>_R - Abar_L <u>_L), and the step-averaged node areas (:func:`mean_area`)."""
+    a_left = mean_area(geometry, x_left, x_left + u_left * dt)
+    a_right = mean_area(geometry, x_right, x_right + u_right * dt)
+    return V + (dt / dm) * (a_right * u_right - a_left * u_left), a_left, a_right
+
+
+@njit(**INLINE)
+def cell_hoop_strain(dt, x_left, x_right, u_left, u_right):
+    """d ln x of a cell over the step, its ends moving by dt <u> (5.7)
+    (:func:`emuscl.deviator.hoop_strain`)."""
+    return hoop_strain(x_left, x_right, x_left + u_left * dt, x_right + u_right * dt)
+
+
+@njit(**JIT)
+def step_deviator(params, row, cell_f, j, geometry, dt, x_left, x_right, u_left, u_right):
+    """(tau, tau_tz) of solid cell j at the end of the step: Hooke's law with its volume
+    strain (from :func:`geometric_volume`) and hoop strain, then the Mises return
+    (:func:`emuscl.deviator.deviator_update`; docs/theory.md, "Solids in cylindrical and
+    spherical symmetry")."""
+    V = cell_f[C_V, j]
+    V_new = geometric_volume(geometry, V, dt, cell_f[C_DM, j], x_left, x_right, u_left,
+                             u_right)[0]
+    return deviator_update(params[row, SHEAR_G], params[row, YIELD_Y], cell_f[C_TAU, j],
+                           cell_f[C_TAU_TZ, j], math.log(V_new / V),
+                           cell_hoop_strain(dt, x_left, x_right, u_left, u_right), geometry)
+
+
+@njit(**INLINE)
+def hoop_pressure(params, row, cell_f, j, geometry, dt, x_left, x_right, u_left, u_right,
+                  p_left, p_right):
+    """The cell's hoop pressure P_thetatheta over the step, given the time-averaged
+    pressures <P> of its two nodes: their mean is the radial stress (second order on
+    smooth data, and exactly P when both are P, so a uniform state at rest stays at
+    rest). A fluid's hoop pressure is that radial pressure; a solid's is P_rr - (2 tau +
+    tau_tz) with the shear the mean of its values at the start and the end of the step
+    (:func:`step_deviator`, explicit: the deviator follows from the node motion alone)."""
+    p_radial = 0.5 * (p_left + p_right)
+    if int(params[row, PHASE]) != SOLID:
+        return p_radial
+    tau_new, tau_tz_new = step_deviator(params, row, cell_f, j, geometry, dt, x_left, x_right,
+                                        u_left, u_right)
+    return stress_hoop_pressure(p_radial, 0.5 * (cell_f[C_TAU, j] + tau_new),
+                                0.5 * (cell_f[C_TAU_TZ, j] + tau_tz_new))
 
 
 @njit(**INLINE)
@@ -75,9 +117,8 @@ def geometric_update(geometry, V, u, E, dt, dm, x_left, x_right, u_left, u_right
     V' dm is the geometric volume between the new nodes, and the sum of dm E' is
     conserved between walls; the momentum form is that of docs/theory.md."""
     lam = dt / dm
-    a_left = mean_area(geometry, x_left, x_left + u_left * dt)
-    a_right = mean_area(geometry, x_right, x_right + u_right * dt)
-    V_new = V + lam * (a_right * u_right - a_left * u_left)
+    V_new, a_left, a_right = geometric_volume(geometry, V, dt, dm, x_left, x_right, u_left,
+                                              u_right)
     u_new = u - lam * (a_right * (p_right - p_hoop) - a_left * (p_left - p_hoop))
     E_new = E - lam * (a_right * p_right * u_right - a_left * p_left * u_left)
     return V_new, u_new, E_new
@@ -90,23 +131,53 @@ def cell_ends(node_f, j):
 
 
 @njit(**INLINE)
-def pressure_source(geometry, c_star, v_star, u_star, x):
-    """S = -rho c^2 n u/x at a star state (C* = rho c the Lagrangian sound speed, so
-    rho c^2 = C*^2 V*): the geometric source of the pressure equation
-    DP/Dt = -rho c^2 (du/dx + n u/x); 0 at the centre x = 0 (where u = 0), planar, and
-    at a gas's free border (C* = 0, V* = inf: rho c^2 = gamma p = 0 there)."""
-    if geometry == GEOMETRY_PLANAR or not x > 0.0 or not c_star > 0.0:
-        return 0.0
-    return -c_star * c_star * v_star * geometry * u_star / x
+def side_shear(params, row, cell_f, j):
+    """(G, P_rr - P_tt) of cell j for the geometric sources of its node problems: the
+    shear modulus and the radial-hoop stress difference 2 tau + tau_tz of a solid
+    (docs/theory.md, "Solids in cylindrical and spherical symmetry"); (0, 0) for a fluid."""
+    if int(params[row, PHASE]) != SOLID:
+        return 0.0, 0.0
+    return params[row, SHEAR_G], 2.0 * cell_f[C_TAU, j] + cell_f[C_TAU_TZ, j]
 
 
 @njit(**INLINE)
-def node_sources(geometry, x, c_left, v_left, u_left, c_right, v_right, u_right):
-    """(du/dt, dP/dt) to add to a closed node's planar GRP derivatives: the acoustic
-    relations P_t + Z_L u_t = planar_L + S_L, P_t - Z_R u_t = planar_R + S_R (Z = C* of
-    each side) give u_t += (S_L - S_R)/(Z_L + Z_R), P_t += (Z_R S_L + Z_L S_R)/(Z_L + Z_R)."""
-    s_left = pressure_source(geometry, c_left, v_left, u_left, x)
-    s_right = pressure_source(geometry, c_right, v_right, u_right, x)
+def pressure_source(geometry, c_star, v_star, u_star, x, shear_g):
+    """S = -(rho c^2 - 2G) n u/x at a star state (C* = rho c the Lagrangian sound speed,
+    so rho c^2 = C*^2 V*): the geometric source of the radial-stress equation
+    DP/Dt = -rho c^2 du/dx - (rho c^2 - 2G) n u/x. A fluid (G = 0): DP/Dt = -rho c^2
+    (du/dx + n u/x). An elastic solid: P_rr = w + 4/3 tau with dw = -K d ln V and dtau
+    = -G (d ln V - (3n/2) d ln x) gives the hoop coefficient K - 2G/3 = rho c^2 - 2G
+    (rho c^2 = K + 4G/3). 0 at the centre x = 0 (where u = 0), planar, and at a gas's
+    free border, where C* = 0 and V* = inf (rho c^2 = gamma p = 0 there; the product
+    would be nan)."""
+    if geometry == GEOMETRY_PLANAR or not x > 0.0 or not c_star > 0.0:
+        return 0.0
+    return -(c_star * c_star * v_star - 2.0 * shear_g) * geometry * u_star / x
+
+
+@njit(**INLINE)
+def hoop_acceleration(geometry, v_star, hoop_shear, x):
+    """a = -V n (P_rr - P_tt)/x: the hoop-stress source of the velocity equation
+    rho du/dt = -dP_rr/dx - n (P_rr - P_tt)/x (0 for a fluid, planar, at the centre)."""
+    if geometry == GEOMETRY_PLANAR or not x > 0.0 or hoop_shear == 0.0:
+        return 0.0
+    return -v_star * geometry * hoop_shear / x
+
+
+@njit(**INLINE)
+def node_sources(geometry, x, c_left, v_left, u_left, g_left, h_left, c_right, v_right,
+                 u_right, g_right, h_right):
+    """(du/dt, dP/dt) to add to a closed node's planar GRP derivatives. Each side's
+    characteristic relation carries the pressure source S (:func:`pressure_source`,
+    shear modulus ``g_*``) and the hoop acceleration a (:func:`hoop_acceleration`,
+    radial-hoop difference ``h_*``): P_t + Z_L u_t = planar_L + S_L + Z_L a_L,
+    P_t - Z_R u_t = planar_R + S_R - Z_R a_R (Z = C* of each side). With s_L = S_L +
+    Z_L a_L and s_R = S_R - Z_R a_R: u_t += (s_L - s_R)/(Z_L + Z_R),
+    P_t += (Z_R s_L + Z_L s_R)/(Z_L + Z_R)."""
+    s_left = (pressure_source(geometry, c_left, v_left, u_left, x, g_left)
+              + c_left * hoop_acceleration(geometry, v_left, h_left, x))
+    s_right = (pressure_source(geometry, c_right, v_right, u_right, x, g_right)
+               - c_right * hoop_acceleration(geometry, v_right, h_right, x))
     z = c_left + c_right
     if not z > 0.0:
         return 0.0, 0.0
@@ -114,12 +185,20 @@ def node_sources(geometry, x, c_left, v_left, u_left, c_right, v_right, u_right)
 
 
 @njit(**INLINE)
-def border_velocity_source(geometry, x, c_star, v_star, u_star, sign):
+def border_velocity_source(geometry, x, c_star, v_star, u_star, sign, shear_g, hoop_shear):
     """du/dt to add at a border whose pressure is held (a vacuum's border, a pressure
-    boundary): the side's relation P_t - sign Z u_t = planar + S with P_t fixed gives
-    u_t += -sign S/Z = sign C* V* n u*/x (``sign`` +1: the material lies right of the
-    node). 0 at a gas's free border, where C* = 0 and V* = inf: its Eulerian sound speed
-    C* V* is 0 there (the product would be nan)."""
+    boundary): the side's relation P_t - sign Z u_t = planar + S - sign Z a with P_t
+    fixed gives u_t += -sign S/Z + a (``sign`` +1: the material lies right of the node;
+    S of :func:`pressure_source`, a of :func:`hoop_acceleration`)."""
     if geometry == GEOMETRY_PLANAR or not x > 0.0 or not c_star > 0.0:
         return 0.0
-    return sign * c_star * v_star * geometry * u_star / x
+    return (-sign * pressure_source(geometry, c_star, v_star, u_star, x, shear_g) / c_star
+            + hoop_acceleration(geometry, v_star, hoop_shear, x))
+
+
+@njit(**INLINE)
+def border_pressure_source(geometry, x, c_star, v_star, u_star, sign, shear_g, hoop_shear):
+    """dP/dt to add at a border whose velocity is prescribed: the side's relation
+    P_t - sign Z u_t = planar + S - sign Z a with u_t fixed gives P_t += S - sign Z a."""
+    return (pressure_source(geometry, c_star, v_star, u_star, x, shear_g)
+            - sign * c_star * hoop_acceleration(geometry, v_star, hoop_shear, x))
