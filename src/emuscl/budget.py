@@ -47,7 +47,8 @@ from .scheme import warmup
 from .scheme.diagnostics import N_DIAG
 from .scheme.driver import PROBE_COLUMNS, STEP_BUFFER, StepSettings, Workspace, advance_until
 from .scheme.grid import (
-    C_DM, CI_LAYER, N_CELL_F, N_CELL_I, N_FACE_ROWS, N_NODE_F, N_NODE_I, STEP_OK, Grid,
+    BK_GEOMETRY, C_DM, CI_LAYER, GEOMETRY_PLANAR, N_CELL_F, N_CELL_I, N_FACE_ROWS, N_NODE_F,
+    N_NODE_I, N_XM, N_XP, STEP_OK, Grid,
 )
 from .scheme.run import REC_DIAG, REC_DT
 
@@ -345,9 +346,26 @@ def output_bytes(problem: Problem, steps: float) -> tuple[float, float]:
     return static + frame_count(problem) * frame, steps * step
 
 
-def _lightest_cell(problem: Problem, grid: Grid) -> tuple[int, float, float]:
-    """(its layer, the lightest cell's mass width (kg/m^2), the grid's median over it)."""
+#: What the mass in the light-cell warning is, planar and off planar.
+_LOCAL_NOTE = ("", " in the local planar mass coordinate dm / max(A_left, A_right)")
+
+
+def _step_masses(grid: Grid) -> np.ndarray:
+    """Every cell's mass in the local planar mass coordinate (kg/m^2), the mass of the
+    step bound (5.10): dm planar, dm / max(A_left, A_right) off planar
+    (:func:`emuscl.scheme.geometry.local_mass`)."""
     dm = grid.cell_f[C_DM]
+    n = int(grid.bc_kind[BK_GEOMETRY])
+    if n == GEOMETRY_PLANAR:
+        return dm
+    area = np.maximum(grid.node_f[N_XP, :-1], grid.node_f[N_XM, 1:]) ** n
+    return dm / area
+
+
+def _lightest_cell(problem: Problem, grid: Grid) -> tuple[int, float, float]:
+    """(its layer, the lightest cell's mass width in the local planar mass coordinate
+    (kg/m^2, :func:`_step_masses`), the grid's median over it)."""
+    dm = _step_masses(grid)
     j = int(dm.argmin())
     return int(grid.cell_i[CI_LAYER, j]), float(dm[j]), float(np.median(dm) / dm[j])
 
@@ -355,7 +373,7 @@ def _lightest_cell(problem: Problem, grid: Grid) -> tuple[int, float, float]:
 def _lightest_text(problem: Problem, grid: Grid) -> str:
     layer, dm, _ = _lightest_cell(problem, grid)
     return (f"the lightest cell is in layers[{layer}] ({problem.layers[layer].material}, "
-            f"{dm:.3g} kg/m^2)")
+            f"{dm:.3g} kg/m^2{_LOCAL_NOTE[int(grid.bc_kind[BK_GEOMETRY]) != GEOMETRY_PLANAR]})")
 
 
 def check_first_step(problem: Problem, grid: Grid, workspace: Workspace,
@@ -382,7 +400,8 @@ def check_first_step(problem: Problem, grid: Grid, workspace: Workspace,
     layer, dm, ratio = _lightest_cell(problem, grid)
     if ratio > LIGHT_CELL_WARN:
         warnings.warn(f"{src}: layers[{layer}]: its lightest cell ({problem.layers[layer].material}, "
-                      f"{dm:.3g} kg/m^2) is {ratio:.2g} times lighter than the grid's median "
+                      f"{dm:.3g} kg/m^2{_LOCAL_NOTE[int(grid.bc_kind[BK_GEOMETRY]) != GEOMETRY_PLANAR]}) "
+                      f"is {ratio:.2g} times lighter than the grid's median "
                       "cell: the time step (5.10) follows it, and shrinks further while "
                       f"heavier layers compress it (about {steps_text(steps)} steps expected from the "
                       f"first step, dt0 = {dt0:.3g} s)", InputWarning, stacklevel=3)

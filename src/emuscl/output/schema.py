@@ -105,6 +105,27 @@ META: dict[str, tuple[np.dtype, str, str]] = {
     "event_kind": (I1, "1", "vacuum event kind"),
     "event_cause": (I1, "1", "vacuum event cause"),
 }
+# (name, geometry) -> (units, long_name) off planar, where the mass coordinate is the mass
+# per radian and metre of length (cylindrical, kg m-1 rad-1) or per steradian (spherical,
+# kg sr-1): r = m / rho_ref is then in m2 rad-1 or m3 sr-1. ``momentum`` is the sum of
+# u dm, the radial momentum of the cells; off planar the hoop force changes it, so it is
+# not conserved (docs/output.md).
+GEOMETRY_META: dict[tuple[str, str], tuple[str, str]] = {
+    ("r", "cylindrical"): ("m2 rad-1", "mass coordinate of the cell centre (mass per radian "
+                           "and metre over ref_density)"),
+    ("r", "spherical"): ("m3 sr-1", "mass coordinate of the cell centre (mass per steradian "
+                         "over ref_density)"),
+    ("dr", "cylindrical"): ("m2 rad-1", "mass width of the cell"),
+    ("dr", "spherical"): ("m3 sr-1", "mass width of the cell"),
+    ("mass", "cylindrical"): ("kg m-1 rad-1", "total mass per radian and metre of length"),
+    ("mass", "spherical"): ("kg sr-1", "total mass per steradian"),
+    ("momentum", "cylindrical"): ("kg s-1 rad-1", "sum of u dm per radian and metre of "
+                                  "length (radial momentum: not conserved, the hoop force "
+                                  "acts on it)"),
+    ("momentum", "spherical"): ("kg m s-1 sr-1", "sum of u dm per steradian (radial "
+                                "momentum: not conserved, the hoop force acts on it)"),
+}
+
 # name -> CF attributes of a time coordinate (on top of units and long_name)
 TIME_AXIS_ATTRS: dict[str, dict[str, str]] = {
     "t_step": {"standard_name": "time", "axis": "T"},
@@ -156,9 +177,11 @@ def unlimited_members(h5) -> dict[str, list[str]]:
     return {dim: [k for k in names if k in h5] for dim, names in members.items()}
 
 
-def set_var_attrs(var, name: str) -> None:
-    """``units``, ``long_name`` and, for flags, ``flag_values``/``flag_meanings``."""
+def set_var_attrs(var, name: str, geometry: str = "planar") -> None:
+    """``units``, ``long_name`` (those of ``geometry`` where they differ,
+    :data:`GEOMETRY_META`) and, for flags, ``flag_values``/``flag_meanings``."""
     dtype, units, long_name = META[name]
+    units, long_name = GEOMETRY_META.get((name, geometry), (units, long_name))
     var.attrs["units"] = units
     var.attrs["long_name"] = long_name
     for key, value in TIME_AXIS_ATTRS.get(name, {}).items():

@@ -38,6 +38,7 @@ from .schema import (
     EVENT_CHUNK,
     EVENT_VARS,
     F8,
+    GEOMETRY_ATTR,
     I1,
     I4,
     MATERIAL_SEPARATOR,
@@ -147,6 +148,7 @@ class RunWriter:
 
     def _create_schema(self, nc, static, global_attrs) -> None:
         n = self.n_cells
+        geometry = str(global_attrs.get(GEOMETRY_ATTR, "planar"))
         for k, v in global_attrs.items():
             nc.attrs[k] = v
         nc.dimensions = {"time": None, "cell": n, "node": n + 1, STEP_DIM: None, "event": None}
@@ -154,7 +156,7 @@ class RunWriter:
         set_var_attrs(t, "time")
         for name in CELL_STATIC:
             var = nc.create_variable(name, ("cell",), META[name][0])
-            set_var_attrs(var, name)
+            set_var_attrs(var, name, geometry)
             if name == "layer":
                 var.attrs["layer_materials"] = MATERIAL_SEPARATOR.join(self.layer_materials)
             if name == "phase":
@@ -168,7 +170,7 @@ class RunWriter:
             set_var_attrs(var, name)
         for name in STEP_VARS:  # ``t_step`` first: the coordinate of its dimension
             var = nc.create_variable(name, (STEP_DIM,), F8, chunks=(STEP_CHUNK,))
-            set_var_attrs(var, name)
+            set_var_attrs(var, name, geometry)
         for p in self.probe_names:
             for var_name, q in zip(probe_variables(p), PROBE_QUANTITIES, strict=True):
                 var = nc.create_variable(var_name, (STEP_DIM,), F8, chunks=(STEP_CHUNK,))
