@@ -191,7 +191,11 @@ _REFERENCE_SECTIONS: list[tuple[str, type[BaseModel], str]] = [
      "10^6 spaced frames."),
     ("`[boundary]`", BoundaryModel, ""),
     ("`[boundary].left` / `[boundary].right`", BoundarySideModel,
-     "Written inline: `left = { type = \"pressure\", value = 1e5 }`."),
+     "Written inline: `left = { type = \"pressure\", value = 1e5 }`. Off planar a "
+     "`transmissive` end is not non-reflecting (no geometric source; a diverging wave is "
+     "not a simple wave): a diverging acoustic pulse of width w returns about 1.3 w/R of "
+     "its amplitude from a spherical end at radius R, 0.5 w/R from a cylindrical one, "
+     "whatever the mesh (docs/theory.md, section 7 \"Boundaries\"); put the end far out."),
     ("`[materials.NAME]` with `model = \"solid\"`", SolidMaterialModel, ""),
     ("`[materials.NAME]` with `model = \"water\"`", WaterMaterialModel, ""),
     ("`[materials.NAME]` with `model = \"gas\"`", GasMaterialModel, ""),
