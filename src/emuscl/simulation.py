@@ -34,7 +34,7 @@ from .problem import (
 )
 from .scheme.diagnostics import cell_output
 from .scheme.grid import (
-    BC_NAMES, BK_GEOMETRY, GEOMETRY_NAMES, GEOMETRY_PLANAR, C_DM, C_P, C_TAU, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, F_PL, F_PR, F_TL, F_TR,
+    BC_NAMES, BK_GEOMETRY, GEOMETRY_NAMES, GEOMETRY_PLANAR, C_DM, C_P, C_TAU, C_TAU_TZ, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, F_PL, F_PR, F_TL, F_TR,
     F_UL, F_UR, F_VL, F_VR, FAILED_NODE, N_DAMAGE, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
     STEP_DT_COLLAPSED,
     STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid, unbond_nodes,
@@ -304,7 +304,7 @@ class Simulation:
         node_k = np.concatenate([[np.inf], k_values[:-1], [np.inf]])
         finite = np.isfinite(node_k) & (node_k > 0.0)
         damage = np.divide(damage, node_k, out=np.zeros_like(damage), where=finite)
-        cells = dict(x=x, rho=rho, u=u, p=p, e=e, tau=tau)
+        cells = dict(x=x, rho=rho, u=u, p=p, e=e, tau=tau, tau_tz=g.cell_f[C_TAU_TZ].copy())
         nodes = dict(x_minus=g.node_f[N_XM].copy(), x_plus=g.node_f[N_XP].copy(),
                      vacuum=g.node_i[NI_VAC].astype(np.int8),
                      cracked=g.node_i[NI_CRACKED].astype(np.int8), damage=damage)

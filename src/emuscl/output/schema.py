@@ -53,6 +53,16 @@ STEP_DIM = "t_step"
 DIMS = ("time", "cell", "node", STEP_DIM, "event")
 CELL_STATIC = ("r", "dr", "layer", "phase")
 CELL_VARS = ("x", "rho", "u", "p", "e", "tau")
+#: Per-frame cell variables of cylindrical run files only: the hoop-axial shear
+#: (P_zz - P_tt)/2 of a solid in plane strain (0 for fluids; identically 0 in spherical
+#: symmetry and absent from planar physics, so those files do not hold it).
+CYLINDRICAL_CELL_VARS = ("tau_tz",)
+
+
+def cell_vars_for(geometry: str) -> tuple[str, ...]:
+    """The per-frame cell variables of a run file of ``geometry``."""
+    return CELL_VARS + (CYLINDRICAL_CELL_VARS if geometry == "cylindrical" else ())
+
 NODE_VARS = ("x_minus", "x_plus", "vacuum", "cracked", "damage")
 STEP_VARS = (
     "t_step",
@@ -67,7 +77,7 @@ STEP_VARS = (
 EVENT_VARS = ("event_t", "event_node", "event_kind", "event_cause")
 ROOT_VARS = ("time",) + CELL_STATIC + CELL_VARS + NODE_VARS + STEP_VARS + EVENT_VARS
 # Every fixed root member of a run file (probe variables come on top: ``probe_*``).
-ROOT_NAMES = frozenset(DIMS + ROOT_VARS)
+ROOT_NAMES = frozenset(DIMS + ROOT_VARS + CYLINDRICAL_CELL_VARS)
 PROBE_PREFIX = "probe_"
 
 F8 = np.dtype("float64")
@@ -87,6 +97,7 @@ META: dict[str, tuple[np.dtype, str, str]] = {
     "p": (F8, "Pa", "pressure"),
     "e": (F8, "J kg-1", "specific internal energy"),
     "tau": (F8, "Pa", "shear stress"),
+    "tau_tz": (F8, "Pa", "hoop-axial shear (P_zz - P_tt)/2 (cylindrical solids)"),
     "x_minus": (F8, "m", "node position, left face"),
     "x_plus": (F8, "m", "node position, right face"),
     "vacuum": (I1, "1", "vacuum at node"),
@@ -170,7 +181,7 @@ def unlimited_members(h5) -> dict[str, list[str]]:
     """Names of the root datasets of an open file along each unlimited dimension."""
     probes = [k for k in h5 if k.startswith(PROBE_PREFIX)]
     members = {
-        "time": ["time", *CELL_VARS, *NODE_VARS],
+        "time": ["time", *CELL_VARS, *CYLINDRICAL_CELL_VARS, *NODE_VARS],
         STEP_DIM: [*STEP_VARS, *probes],
         "event": list(EVENT_VARS),
     }

@@ -34,6 +34,7 @@ from .schema import (
     CELL_STATIC,
     CELL_VARS,
     CONVENTIONS,
+    CYLINDRICAL_CELL_VARS,
     DIMS,
     EVENT_CHUNK,
     EVENT_VARS,
@@ -55,6 +56,7 @@ from .schema import (
     TIME_CHUNK,
     as_array,
     attr_value,
+    cell_vars_for,
     check_keys,
     check_name,
     layer_materials,
@@ -118,6 +120,7 @@ class RunWriter:
         self._closed = True
         self.path = path
         self.n_cells = n_cells
+        self.cell_vars = cell_vars_for(str(global_attrs.get(GEOMETRY_ATTR, "planar")))
         self.probe_names = list(probe_names)
         self.step_vars = list(STEP_VARS) + [v for p in probe_names for v in probe_variables(p)]
         self.layer_materials = layer_materials
@@ -162,7 +165,7 @@ class RunWriter:
             if name == "phase":
                 set_phase_flags(var)
             var[:] = static[name]
-        for name in CELL_VARS:
+        for name in self.cell_vars:
             var = nc.create_variable(name, ("time", "cell"), F8, chunks=(1, n))
             set_var_attrs(var, name)
         for name in NODE_VARS:
@@ -187,9 +190,10 @@ class RunWriter:
         self._nc = nc
         self._h5 = nc._h5file
         h5 = self._h5
-        names = ("time", "event", *CELL_VARS, *NODE_VARS, *self.step_vars, *EVENT_VARS)
+        self.cell_vars = CELL_VARS + tuple(v for v in CYLINDRICAL_CELL_VARS if v in h5)
+        names = ("time", "event", *self.cell_vars, *NODE_VARS, *self.step_vars, *EVENT_VARS)
         self._ds = ds = {k: h5[k] for k in names}  # looked up once: h5py lookups are slow
-        self._time_ds = [ds["time"]] + [ds[v] for v in CELL_VARS + NODE_VARS]
+        self._time_ds = [ds["time"]] + [ds[v] for v in self.cell_vars + NODE_VARS]
         self._step_ds = [ds[v] for v in self.step_vars]  # t_step is the dimension's scale
         self._event_ds = [ds["event"]] + [ds[v] for v in EVENT_VARS]
         self.n_frames = int(h5["time"].shape[0])
@@ -308,16 +312,17 @@ class RunWriter:
         if t < self._last_time:
             raise ValueError(f"frame time {t} precedes the last frame ({self._last_time})")
         n = self.n_cells
-        check_keys("cells", cells, CELL_VARS)
+        check_keys("cells", {k: v for k, v in cells.items() if k in self.cell_vars
+                             or k not in CYLINDRICAL_CELL_VARS}, self.cell_vars)
         check_keys("nodes", nodes, NODE_VARS)
-        c = {k: as_array(f"cells[{k!r}]", cells[k], F8, n) for k in CELL_VARS}
+        c = {k: as_array(f"cells[{k!r}]", cells[k], F8, n) for k in self.cell_vars}
         d = {k: as_array(f"nodes[{k!r}]", nodes[k], META[k][0], n + 1) for k in NODE_VARS}
         i = self.n_frames
         with self._io("writing a frame"):
             self._resize(self._time_ds, i + 1)
             ds = self._ds
             ds["time"][i] = t
-            for k in CELL_VARS:
+            for k in self.cell_vars:
                 ds[k][i, :] = c[k]
             for k in NODE_VARS:
                 ds[k][i, :] = d[k]
