@@ -9,7 +9,7 @@ from ..analysis import (
     variable,
 )
 from .style import (
-    _VAR_INFO, PANEL_HEIGHT, SERIES, _fmt_time, _label, _new_figure, _scale, _title, literal,
+    _VAR_INFO, PANEL_HEIGHT, SERIES, _fmt_time, _label, _new_figure, _scale, _title, figure_title, literal,
     plot_style, robust_limits,
 )
 
@@ -62,7 +62,7 @@ def scs(ds, *, title=None):
                    va="top", fontsize=8, color="0.3")
         heading = _title(ds) if title is None else title
         text = "SCS: sum of the vacuum widths"
-        fig.suptitle(literal(f"{heading}\n{text}" if heading else text))
+        fig.suptitle(figure_title(fig, heading, text))
     return fig
 
 
@@ -137,5 +137,5 @@ def probes(ds, *, title=None, names=None, quantities=None, ylim=None, robust=Tru
         text = "probe histories"
         if dropped:
             text += f" ({', '.join(dropped)} identically zero: not drawn)"
-        fig.suptitle(literal(f"{heading}\n{text}" if heading else text))
+        fig.suptitle(figure_title(fig, heading, text))
     return fig

@@ -14,7 +14,7 @@ from .coordinates import (
 from .style import (
     _CELL_MARKER, _EXACT_LINE, _INTERFACE_LINE, _VACUUM_PATCH, _VACUUM_R_LINE,
     _VACUUM_R_PATCH, _VAR_INFO, PANEL_HEIGHT, _fmt_time, _label, _new_figure, _scale,
-    _title, literal, plot_style,
+    _title, figure_title, plot_style,
 )
 
 
@@ -214,7 +214,7 @@ def profiles(ds, frame=None, *, time=None, exact=None, ax=None, title=None,
             heading = f"{heading}; {note}" if heading else note
         text = f"t = {_fmt_time(t)}" + (f"  (frame {k})" if ax is None else "")
         if ax is None:
-            fig.suptitle(literal(f"{heading}\n{text}" if heading else text))
+            fig.suptitle(figure_title(fig, heading, text))
         else:
             axes[0].set_title(f"{text}; {note}" if note else text)
     return fig

@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import InputError
 from .style import (
     _INTERFACE_LINE, _VACUUM_PATCH, _VAR_INFO, PANEL_HEIGHT, _fmt_time, _label, _new_figure,
-    _scale, literal, plot_style, save,
+    _scale, figure_title, plot_style, save,
 )
 
 
@@ -64,7 +64,7 @@ def exact_riemann_profiles(solution, t: float, path, *, title: str = "", x0: flo
                 a.set_ylabel(_label(name, vunit))
             axes[-1].set_xlabel(_label("x", xunit))
             text = f"exact solution, t = {_fmt_time(t)}"
-            fig.suptitle(literal(f"{title}\n{text}" if title else text))
+            fig.suptitle(figure_title(fig, title, text))
             save(fig, path)
         finally:
             plt.close(fig)

@@ -15,6 +15,7 @@ from ..analysis import (
     events, frame_times, frame_values, interface_nodes, probe_names, riemann_states, variable,
 )
 from ..errors import InputError
+from ..output.schema import PLANAR, run_geometry
 from .coordinates import _check_coordinate, _ref_density, auto_coordinate, r_nodes
 from .histories import probes, scs
 from .profiles import profiles
@@ -97,10 +98,15 @@ def exact_overlay(ds, problem):
 
     The exact solution is drawn only when the frame at t = 0 holds the deck's two states
     (a run with overridden states is not the deck's Riemann problem), and only while no
-    wave has reached a non-transmissive end of the domain.
+    wave has reached a non-transmissive end of the domain. Off the planar case there is
+    none to draw (the Riemann solution is planar): the note says so.
     """
     if problem is None:
         return None
+    geometry = run_geometry(ds.attrs)
+    if geometry != PLANAR:
+        note = f"no exact overlay off planar (the Riemann solution is planar; {geometry} run)"
+        return lambda t: (None, note)
     try:
         states = riemann_states(problem)
         if states is None:

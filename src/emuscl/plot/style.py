@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -204,6 +205,17 @@ def literal(text: str) -> str:
     ``$`` is escaped. Every figure text that comes from the user (titles, probe, material
     and parameter names, values) goes through this."""
     return str(text).replace("$", r"\$")
+
+
+TITLE_CHARACTERS_PER_INCH = 11.5
+
+
+def figure_title(fig, heading: str, text: str) -> str:
+    """The suptitle of ``fig``: the user's ``heading`` (a deck title may be long) wrapped
+    to the figure's width, then the figure's own ``text``, both drawn literally."""
+    width = max(40, int(fig.get_figwidth() * TITLE_CHARACTERS_PER_INCH))
+    lines = textwrap.wrap(heading, width) if heading else []
+    return literal("\n".join(lines + textwrap.wrap(text, width)))
 
 
 def _title(ds) -> str:

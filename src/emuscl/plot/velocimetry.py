@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import _label, _new_figure, _scale, literal, plot_style
+from .style import _label, _new_figure, _scale, figure_title, literal, plot_style
 
 _UNITS = {"u": ("u", "m/s", False), "p": ("p", "Pa", True), "x": ("x", "m", True)}
 
@@ -47,7 +47,7 @@ def velocimetry(t, u, readings, *, probe: str = "", title: str = ""):
                multialignment="left", fontsize=7.5, family="monospace",
                bbox=dict(facecolor="white", edgecolor="0.7", lw=0.6))
         text = "velocimetry: pull-back and spall readings"
-        fig.suptitle(literal(f"{title}\n{text}" if title else text))
+        fig.suptitle(figure_title(fig, title, text))
     return fig
 
 
@@ -104,5 +104,5 @@ def comparison(run, trace, result, *, quantity: str = "u", probe: str = "",
                     ax.axvspan(window[1] / tf, hi, color="0.92", zorder=0)
         b.set_xlabel(_label("t", tunit))
         text = "probe against a measured trace"
-        fig.suptitle(literal(f"{title}\n{text}" if title else text))
+        fig.suptitle(figure_title(fig, title, text))
     return fig

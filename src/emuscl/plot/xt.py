@@ -10,7 +10,8 @@ from .coordinates import (
     VACUUM_R_WIDTH, _check_coordinate, _check_xlim, _check_ylim, _coordinate_label, r_nodes,
 )
 from .style import (
-    _VAR_INFO, _label, _new_figure, _scale, _title, literal, plot_style, robust_limits,
+    _VAR_INFO, _label, _new_figure, _scale, _title, figure_title, plot_style,
+    robust_limits,
 )
 
 #: The variables the x-t record holds (others come from the frames).
@@ -263,5 +264,5 @@ def xt_diagram(ds, variable: str = "p", *, history=None, record=None, title=None
         heading = _title(ds) if title is None else title
         plane = "x-t" if coordinate == "x" else "r-t"
         text = f"{symbol} in the {plane} plane, {source}"
-        fig.suptitle(literal(f"{heading}\n{text}" if heading else text))
+        fig.suptitle(figure_title(fig, heading, text))
     return fig

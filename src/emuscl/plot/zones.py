@@ -9,7 +9,7 @@ from ..analysis import (
     node_kinds, vacuum_intervals, variable,
 )
 from .coordinates import _check_coordinate, _check_xlim, _coordinate_label, r_nodes
-from .style import _label, _new_figure, _scale, _title, literal, plot_style
+from .style import _label, _new_figure, _scale, _title, figure_title, plot_style
 
 #: Legend names of the node kinds.
 _KIND_NAMES = {
@@ -172,5 +172,5 @@ def zones(ds, *, title=None, coordinate="x", xlim=None):
                    va="center", color="0.3")
         heading = _title(ds) if title is None else title
         text = "spall and cavitation zones (vacuum openings)"
-        fig.suptitle(literal(f"{heading}\n{text}" if heading else text))
+        fig.suptitle(figure_title(fig, heading, text))
     return fig
