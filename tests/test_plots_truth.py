@@ -79,7 +79,8 @@ def sod_ds(sod_run):
 
 
 def _xt_title(fig) -> str:
-    return fig._suptitle.get_text()
+    """The suptitle with its line breaks (wrapped to the figure's width) as spaces."""
+    return " ".join(fig._suptitle.get_text().split())
 
 
 # --------------------------------------------------------------------------- the x-t record
