@@ -174,9 +174,15 @@ _REFERENCE_SECTIONS: list[tuple[str, type[BaseModel], str]] = [
      "`ref_density`: r = m / rho_ref, in m^(n+1) (m, m^2, m^3). A layer given in `r` has cells "
      "of equal mass, its x following from x_(j+1)^(n+1) = x_j^(n+1) + (n+1) dm / rho (a "
      "first layer in `r` starts at the centre, r0 = 0); a layer given in `x` has cells of "
-     "equal width in x. Off planar emuscl refuses (exit 2) solids (`solid`, "
-     "`mie_gruneisen`: their hoop stresses are not modelled yet), `gravity`, gaps between "
-     "layers at t = 0 and non-uniform profiles; the output's `geometry` attribute records "
+     "equal width in x. Solids run in every geometry, with radial and hoop stresses "
+     "(docs/theory.md, \"Solids in cylindrical and spherical symmetry\"). Off planar "
+     "emuscl refuses (exit 2) `gravity`, gaps between layers at t = 0, `cj_taylor_wave` (the planar Taylor wave, initiated at a free "
+     "face; the cylindrical or spherical one is initiated at the centre and has no closed "
+     "form: give it as a table) and tables in `r`. A `table` in `x` is read with x the "
+     "radius: its cells keep the planar widths (equal int rho dx, as planar), their masses "
+     "are the exact int rho x^n dx of the table's piecewise-linear rho, and they hold the "
+     "mass averages of u, p and (gases) E in that mass, so a uniform table gives the "
+     "uniform layer. The output's `geometry` attribute records "
      "it (docs/theory.md, \"Cylindrical and spherical symmetry\")."),
     ("`run.frames` as a table", FrameSpacingModel,
      "Written inline: `frames = { count = 40 }` writes t = 0 and 40 frames t_end/40 apart "
@@ -185,7 +191,11 @@ _REFERENCE_SECTIONS: list[tuple[str, type[BaseModel], str]] = [
      "10^6 spaced frames."),
     ("`[boundary]`", BoundaryModel, ""),
     ("`[boundary].left` / `[boundary].right`", BoundarySideModel,
-     "Written inline: `left = { type = \"pressure\", value = 1e5 }`."),
+     "Written inline: `left = { type = \"pressure\", value = 1e5 }`. Off planar a "
+     "`transmissive` end is not non-reflecting (no geometric source; a diverging wave is "
+     "not a simple wave): a diverging acoustic pulse of width w returns about 1.3 w/R of "
+     "its amplitude from a spherical end at radius R, 0.5 w/R from a cylindrical one, "
+     "whatever the mesh (docs/theory.md, section 7 \"Boundaries\"); put the end far out."),
     ("`[materials.NAME]` with `model = \"solid\"`", SolidMaterialModel, ""),
     ("`[materials.NAME]` with `model = \"water\"`", WaterMaterialModel, ""),
     ("`[materials.NAME]` with `model = \"gas\"`", GasMaterialModel, ""),

@@ -147,8 +147,10 @@ def pressure_source(geometry, c_star, v_star, u_star, x, shear_g):
     DP/Dt = -rho c^2 du/dx - (rho c^2 - 2G) n u/x. A fluid (G = 0): DP/Dt = -rho c^2
     (du/dx + n u/x). An elastic solid: P_rr = w + 4/3 tau with dw = -K d ln V and dtau
     = -G (d ln V - (3n/2) d ln x) gives the hoop coefficient K - 2G/3 = rho c^2 - 2G
-    (rho c^2 = K + 4G/3). 0 at the centre x = 0 (where u = 0) and planar."""
-    if geometry == GEOMETRY_PLANAR or not x > 0.0:
+    (rho c^2 = K + 4G/3). 0 at the centre x = 0 (where u = 0), planar, and at a gas's
+    free border, where C* = 0 and V* = inf (rho c^2 = gamma p = 0 there; the product
+    would be nan)."""
+    if geometry == GEOMETRY_PLANAR or not x > 0.0 or not c_star > 0.0:
         return 0.0
     return -(c_star * c_star * v_star - 2.0 * shear_g) * geometry * u_star / x
 
