@@ -4,7 +4,7 @@ the deck and the field."""
 
 from __future__ import annotations
 
-from ..problem import BoundaryKind
+from ..problem import BoundaryKind, CJTaylorWave, Coordinate, TableProfile
 from .messages import fail, fmt
 
 
@@ -12,7 +12,9 @@ def check_geometry(geometry: str, layers, extents, gaps, left, used, gravity: fl
                    src: str) -> None:
     """Refuse what the cylindrical and spherical scheme does not support: a domain
     starting below x = 0, a centre (a first layer starting at x = 0) without a left
-    wall, gravity, gaps between layers at t = 0 and non-uniform profiles. Solids are
+    wall, gravity, gaps between layers at t = 0, the planar CJ Taylor wave and tables
+    given in r (a table in x, the radius, is allowed:
+    :func:`emuscl.profiles.radial_table_profile`). Solids are
     admitted: their deviator has radial and hoop components off planar (docs/theory.md,
     "Solids in cylindrical and spherical symmetry")."""
     if geometry == "planar":
@@ -21,9 +23,14 @@ def check_geometry(geometry: str, layers, extents, gaps, left, used, gravity: fl
         raise fail(src, "run.gravity", f"gravity is planar only (run.geometry = "
                    f"\"{geometry}\")")
     for i, layer in enumerate(layers):
-        if layer.profile is not None:
-            raise fail(src, f"layers[{i}].profile", f"only uniform states in {geometry} "
-                       "geometry")
+        if isinstance(layer.profile, CJTaylorWave):
+            raise fail(src, f"layers[{i}].profile", f"cj_taylor_wave is the planar Taylor "
+                       f"wave (initiated at a free face); the {geometry} one, initiated at "
+                       "the centre, has no closed form (give it as a table in x)")
+        if isinstance(layer.profile, TableProfile) and (layer.profile.coord != Coordinate.X
+                                                        or layer.x is None):
+            raise fail(src, f"layers[{i}].profile", f"a table in {geometry} geometry is "
+                       "given in x (the radius) over a layer given in x")
         if gaps[i] > 0.0:
             raise fail(src, f"layers[{i}].x", f"a gap before a layer is planar only "
                        f"(run.geometry = \"{geometry}\")")

@@ -53,6 +53,16 @@ STEP_DIM = "t_step"
 DIMS = ("time", "cell", "node", STEP_DIM, "event")
 CELL_STATIC = ("r", "dr", "layer", "phase")
 CELL_VARS = ("x", "rho", "u", "p", "e", "tau")
+#: Per-frame cell variables of cylindrical run files only: the hoop-axial shear
+#: (P_zz - P_tt)/2 of a solid in plane strain (0 for fluids; identically 0 in spherical
+#: symmetry and absent from planar physics, so those files do not hold it).
+CYLINDRICAL_CELL_VARS = ("tau_tz",)
+
+
+def cell_vars_for(geometry: str) -> tuple[str, ...]:
+    """The per-frame cell variables of a run file of ``geometry``."""
+    return CELL_VARS + (CYLINDRICAL_CELL_VARS if geometry == "cylindrical" else ())
+
 NODE_VARS = ("x_minus", "x_plus", "vacuum", "cracked", "damage")
 STEP_VARS = (
     "t_step",
@@ -67,7 +77,7 @@ STEP_VARS = (
 EVENT_VARS = ("event_t", "event_node", "event_kind", "event_cause")
 ROOT_VARS = ("time",) + CELL_STATIC + CELL_VARS + NODE_VARS + STEP_VARS + EVENT_VARS
 # Every fixed root member of a run file (probe variables come on top: ``probe_*``).
-ROOT_NAMES = frozenset(DIMS + ROOT_VARS)
+ROOT_NAMES = frozenset(DIMS + ROOT_VARS + CYLINDRICAL_CELL_VARS)
 PROBE_PREFIX = "probe_"
 
 F8 = np.dtype("float64")
@@ -87,6 +97,7 @@ META: dict[str, tuple[np.dtype, str, str]] = {
     "p": (F8, "Pa", "pressure"),
     "e": (F8, "J kg-1", "specific internal energy"),
     "tau": (F8, "Pa", "shear stress"),
+    "tau_tz": (F8, "Pa", "hoop-axial shear (P_zz - P_tt)/2 (cylindrical solids)"),
     "x_minus": (F8, "m", "node position, left face"),
     "x_plus": (F8, "m", "node position, right face"),
     "vacuum": (I1, "1", "vacuum at node"),
@@ -105,6 +116,27 @@ META: dict[str, tuple[np.dtype, str, str]] = {
     "event_kind": (I1, "1", "vacuum event kind"),
     "event_cause": (I1, "1", "vacuum event cause"),
 }
+# (name, geometry) -> (units, long_name) off planar, where the mass coordinate is the mass
+# per radian and metre of length (cylindrical, kg m-1 rad-1) or per steradian (spherical,
+# kg sr-1): r = m / rho_ref is then in m2 rad-1 or m3 sr-1. ``momentum`` is the sum of
+# u dm, the radial momentum of the cells; off planar the hoop force changes it, so it is
+# not conserved (docs/output.md).
+GEOMETRY_META: dict[tuple[str, str], tuple[str, str]] = {
+    ("r", "cylindrical"): ("m2 rad-1", "mass coordinate of the cell centre (mass per radian "
+                           "and metre over ref_density)"),
+    ("r", "spherical"): ("m3 sr-1", "mass coordinate of the cell centre (mass per steradian "
+                         "over ref_density)"),
+    ("dr", "cylindrical"): ("m2 rad-1", "mass width of the cell"),
+    ("dr", "spherical"): ("m3 sr-1", "mass width of the cell"),
+    ("mass", "cylindrical"): ("kg m-1 rad-1", "total mass per radian and metre of length"),
+    ("mass", "spherical"): ("kg sr-1", "total mass per steradian"),
+    ("momentum", "cylindrical"): ("kg s-1 rad-1", "sum of u dm per radian and metre of "
+                                  "length (radial momentum: not conserved, the hoop force "
+                                  "acts on it)"),
+    ("momentum", "spherical"): ("kg m s-1 sr-1", "sum of u dm per steradian (radial "
+                                "momentum: not conserved, the hoop force acts on it)"),
+}
+
 # name -> CF attributes of a time coordinate (on top of units and long_name)
 TIME_AXIS_ATTRS: dict[str, dict[str, str]] = {
     "t_step": {"standard_name": "time", "axis": "T"},
@@ -149,16 +181,18 @@ def unlimited_members(h5) -> dict[str, list[str]]:
     """Names of the root datasets of an open file along each unlimited dimension."""
     probes = [k for k in h5 if k.startswith(PROBE_PREFIX)]
     members = {
-        "time": ["time", *CELL_VARS, *NODE_VARS],
+        "time": ["time", *CELL_VARS, *CYLINDRICAL_CELL_VARS, *NODE_VARS],
         STEP_DIM: [*STEP_VARS, *probes],
         "event": list(EVENT_VARS),
     }
     return {dim: [k for k in names if k in h5] for dim, names in members.items()}
 
 
-def set_var_attrs(var, name: str) -> None:
-    """``units``, ``long_name`` and, for flags, ``flag_values``/``flag_meanings``."""
+def set_var_attrs(var, name: str, geometry: str = "planar") -> None:
+    """``units``, ``long_name`` (those of ``geometry`` where they differ,
+    :data:`GEOMETRY_META`) and, for flags, ``flag_values``/``flag_meanings``."""
     dtype, units, long_name = META[name]
+    units, long_name = GEOMETRY_META.get((name, geometry), (units, long_name))
     var.attrs["units"] = units
     var.attrs["long_name"] = long_name
     for key, value in TIME_AXIS_ATTRS.get(name, {}).items():
