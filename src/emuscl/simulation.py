@@ -47,6 +47,9 @@ from .scheme.timestep import STEP_RULES
 from .xt_record import RECORD_GROUP, XtRecorder
 
 CHUNK_SECONDS = 0.1  # the loop returns to Python (frames, signals, limits) about this often
+#: A chunk of at most this many steps has its step times checked in Python (cheaper
+#: than numpy's there).
+FEW_STEPS = 16
 #: Seconds a step of one cell is assumed to take until the first chunk has been timed.
 FIRST_CELL_STEP_SECONDS = 1e-7
 
@@ -295,6 +298,15 @@ class Simulation:
                      cracked=g.node_i[NI_CRACKED].astype(np.int8), damage=damage)
         return cells, nodes
 
+    def record_arrays(self):
+        """The x-t record's variables of the current state (:data:`emuscl.xt_record.RECORD_VARIABLES`):
+        the values :meth:`frame_arrays` gives them, as views of the grid rather than a
+        whole frame computed (the record copies them, :meth:`XtRecorder.add`)."""
+        g = self.grid
+        cells = dict(p=g.cell_f[C_P], u=g.cell_f[C_U])
+        nodes = dict(x_minus=g.node_f[N_XM], x_plus=g.node_f[N_XP], vacuum=g.node_i[NI_VAC])
+        return cells, nodes
+
     def _frame_times(self):
         times = sorted({float(f) for f in self.problem.frames if 0.0 < f < self.problem.t_end})
         return times + [self.problem.t_end]
@@ -525,7 +537,7 @@ class Simulation:
                 if next_frame < len(frames) and frames[next_frame] <= t:
                     self._flush_steps(writer, None, 0, force=True)
                 if self.xt_record.due(self.steps):
-                    cells, nodes = self.frame_arrays()
+                    cells, nodes = self.record_arrays()
                     self.xt_record.add(self.steps, t, cells, nodes)
                 while next_frame < len(frames) and frames[next_frame] <= t:
                     t_frame = frames[next_frame]
@@ -648,6 +660,14 @@ class Simulation:
     def _check_step_times(self, buffer, filled, t_start) -> None:
         """Raise NumericalFailure at the first of a chunk's steps that did not advance t."""
         t = buffer[:filled, REC_T]
+        if filled <= FEW_STEPS:  # the short chunks that end on the x-t record's steps
+            previous = t_start
+            for value in t.tolist():
+                if value <= previous:
+                    break
+                previous = value
+            else:
+                return
         stalled = np.flatnonzero(t <= np.concatenate(([t_start], t[:-1])))
         if stalled.size:
             i = int(stalled[0])
