@@ -506,15 +506,14 @@ class Simulation:
                 limit = min(limit, self.limits.step_cap - self.steps)
                 if checkpoint_every is not None and checkpoint_every.steps:
                     limit = min(limit, checkpoint_every.steps - self.steps % checkpoint_every.steps)
-                if self.xt_record.enabled:  # a chunk ends on a recorded step
-                    limit = min(limit, self.xt_record.steps_to_next(self.steps))
                 # the run steps towards t_end; an earlier frame comes from a copy
                 frame_due = frames[next_frame] < t_end
                 if frame_due:
                     limit = min(limit, self._steps_to_frame(frames[next_frame] - t))
                     before = (t, g.copy())
                 chunk_start = time.perf_counter()
-                chunk = advance_until(g, work, t, t_end, self.settings, max_steps=limit)
+                chunk = advance_until(g, work, t, t_end, self.settings, max_steps=limit,
+                                      record=self.xt_record.kernel_record(self.steps))
                 if first:
                     self.first_step_time = time.perf_counter() - chunk_start
                 elif chunk.steps:

@@ -7,8 +7,10 @@ than from the frames (``docs/output.md``, "The x-t record").
 stays below about 17 MB whatever the mesh). k is chosen from the expected step count so
 that the run fills about half the capacity; a run that takes more steps than expected
 thins its record (every other record is dropped and k doubled), so the records stay
-evenly spaced in steps. The run's steps do not depend on the record: the loop only
-returns to Python after the k-th step, and the record is taken from the state there.
+evenly spaced in steps. The run's compiled loop takes the records
+(:func:`emuscl.scheme.run.advance_many`, from :meth:`XtRecorder.kernel_record`) and
+returns to Python only when they are full, to be thinned; the run's steps do not depend
+on the record.
 """
 
 from __future__ import annotations
@@ -55,7 +57,7 @@ class XtRecorder:
         expected = (min(float(expected_steps), MAX_EXPECTED_STEPS)
                     if expected_steps and math.isfinite(expected_steps) else 0)
         self.every = max(1, math.ceil(expected / max(self.capacity // 2, 1)))
-        self.count = 0
+        self._count = np.zeros(1, dtype=np.int64)  # the compiled loop counts the records it takes
         self._arrays = {}
         if self.capacity:
             for name, (dim, dtype, _) in RECORD_VARIABLES.items():
@@ -67,9 +69,24 @@ class XtRecorder:
     def enabled(self) -> bool:
         return self.capacity > 0
 
-    def steps_to_next(self, steps: int) -> int:
-        """Steps from ``steps`` to the next record (1 to k)."""
-        return self.every - steps % self.every
+    @property
+    def count(self) -> int:
+        """Records taken."""
+        return int(self._count[0])
+
+    @count.setter
+    def count(self, value: int) -> None:
+        self._count[0] = value
+
+    def kernel_record(self, steps: int) -> tuple | None:
+        """The x-t record arguments of :func:`emuscl.scheme.run.advance_many` for a call
+        that starts after ``steps`` steps (None when there is no record): it takes the
+        records due on the way, as :meth:`add` would."""
+        if not self.enabled:
+            return None
+        a = self._arrays
+        return (self.every, steps, self._count, a["t"], a["step"], a["x_minus"], a["x_plus"],
+                a["vacuum"], a["p"], a["u"])
 
     def due(self, steps: int) -> bool:
         """Whether the state after ``steps`` steps is to be recorded."""

@@ -98,6 +98,7 @@ class Workspace:
         self.steps = np.zeros((step_rows, REC_DIAG + N_DIAG + PROBE_COLUMNS * len(self.probe_nodes)))
         self.monitor = np.array([np.inf])  # slot M_CRACKED_MIN_P
         self.threads = use_threads(n)
+        self.no_record = no_record(n)
 
     @property
     def cracked_min_pressure(self) -> float:
@@ -105,14 +106,16 @@ class Workspace:
         return float(self.monitor[M_CRACKED_MIN_P])
 
     def kernel_arguments(self, grid: Grid, t: float, t_target: float, settings: StepSettings,
-                         steps_out: np.ndarray) -> tuple:
+                         steps_out: np.ndarray, record: tuple | None = None) -> tuple:
         """The arguments of :func:`emuscl.scheme.run.advance_many` (also what the
-        compile helper of :mod:`emuscl.scheme.warmup` types them from)."""
+        compile helper of :mod:`emuscl.scheme.warmup` types them from); ``record`` its
+        x-t record arguments (:meth:`emuscl.xt_record.XtRecorder.kernel_record`), None
+        for none."""
         return (grid.params, grid.cell_f, grid.cell_i, grid.node_f, grid.node_i, grid.bc_kind,
                 grid.bc_left, grid.bc_right, self.faces, t, t_target, settings.cfl,
                 settings.step_rule, settings.order, settings.vacuum_epsilon, self.events, 0,
                 self.failure, steps_out, self.probe_nodes, self.probe_sides, settings.check_geometry,
-                self.monitor, self.threads)
+                self.monitor, *(self.no_record if record is None else record), self.threads)
 
     def event_rows(self, n_events: int) -> list[tuple[float, int, int, int]]:
         """The first ``n_events`` event rows as (t, node, kind, cause) tuples."""
@@ -121,17 +124,29 @@ class Workspace:
                 for k in range(n_events)]
 
 
+def no_record(n_cells: int) -> tuple:
+    """:func:`emuscl.scheme.run.advance_many`'s x-t record arguments for none (k = 0),
+    of the types of a record's (:meth:`emuscl.xt_record.XtRecorder.kernel_record`)."""
+    nodes = np.zeros((0, n_cells + 1), dtype=np.float32)
+    cells = np.zeros((0, n_cells), dtype=np.float32)
+    return (0, 0, np.zeros(1, dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int64), nodes,
+            nodes, np.zeros((0, n_cells + 1), dtype=np.int8), cells, cells)
+
+
 def advance_until(grid: Grid, workspace: Workspace, t: float, t_target: float,
-                  settings: StepSettings, max_steps: int | None = None) -> Chunk:
-    """Step ``grid`` from ``t`` towards ``t_target`` in one compiled call.
+                  settings: StepSettings, max_steps: int | None = None,
+                  record: tuple | None = None) -> Chunk:
+    """Step ``grid`` from ``t`` towards ``t_target`` in one compiled call, taking the x-t
+    record's steps on the way (``record``: :meth:`emuscl.xt_record.XtRecorder.kernel_record`;
+    None for none).
 
     Stops at the target, after ``max_steps`` (at most the workspace's step rows), when
-    the event rows are nearly full, or at a failure (``Chunk.status`` not STEP_OK; the
-    failing node or cell is in ``workspace.failure``)."""
+    the event rows are nearly full, when the x-t record is full, or at a failure
+    (``Chunk.status`` not STEP_OK; the failing node or cell is in ``workspace.failure``)."""
     rows = workspace.steps.shape[0] if max_steps is None else min(max_steps, workspace.steps.shape[0])
     steps_out = workspace.steps[:rows]
     status, t_new, taken, n_events = advance_many(
-        *workspace.kernel_arguments(grid, t, t_target, settings, steps_out))
+        *workspace.kernel_arguments(grid, t, t_target, settings, steps_out, record))
     return Chunk(int(status), float(t_new), int(taken), int(n_events))
 
 
