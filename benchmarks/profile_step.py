@@ -97,7 +97,7 @@ def profile(n: int, steps: int, threads: int, prerun: int | None = None) -> dict
         if status != 0 or not dt > 0.0:
             raise RuntimeError(f"step {k} failed (status {status}, dt {dt})")
         timed("slopes+faces", slopes, g.params, g.cell_f, g.cell_i, g.node_i, g.node_f, dt,
-              problem.order, faces, g.bc_kind[2])
+              problem.order, faces, g.bc_kind[2], g.bc_kind)
         timed("diagnostics", diagnostics, g.params, g.cell_f, g.cell_i, g.node_f, g.node_i,
               out, 0.0)
         t += dt

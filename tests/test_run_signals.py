@@ -18,7 +18,7 @@ from emuscl.output import open_run
 ROOT = Path(__file__).resolve().parents[1]
 SOD = ROOT / "examples" / "verification" / "toro_1.toml"
 FRAMES = 24
-REFINE = "10"  # 1000 cells, 1260 steps, a 2.4 MB file
+REFINE = "40"  # 4000 cells, about 5000 steps: long enough to be interrupted mid-run
 
 
 def _emuscl(*args):
