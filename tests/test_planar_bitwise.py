@@ -1,5 +1,8 @@
 """Planar runs stay bitwise the same: the final cell and node arrays of the small decks
-of tests/data/make_planar_digests.py against the digests it stored from main's code."""
+of tests/data/make_planar_digests.py against the digests it stored from main's code
+(17c896b, before cylindrical and spherical symmetry) on this project's machine. The bits
+depend on the machine's libm (exp, log, pow): on a machine of another kind, store new
+digests with that script from a commit known to be good, then change the code."""
 
 from __future__ import annotations
 
