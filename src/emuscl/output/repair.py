@@ -19,6 +19,7 @@ import h5py
 import numpy as np
 
 from ..errors import InputError, OutputError
+from .dimensions import size_by_scale
 from .io_errors import (
     IO_ERRORS, abandon, errno_of, handle_identity, io_failure, path_identity, replaced,
 )
@@ -51,8 +52,9 @@ def _copy_group(src, dst, limits: Mapping[str, int] | None = None) -> None:
     data go through the h5py datasets underneath (h5netcdf's ``shape`` is slow).
     ``limits`` caps the length of unlimited dimensions; incomplete groups are dropped.
     """
+    dst_attrs = dst.attrs  # each ``.attrs`` looks the HDF5 object up again
     for k, v in src.attrs.items():
-        dst.attrs[k] = v
+        dst_attrs[k] = v
     limits = dict(limits or {})
     # netCDF dimension ids give the original order (h5netcdf lists HDF5 creation order,
     # which moves a dimension behind the others once its coordinate variable exists)
@@ -63,6 +65,7 @@ def _copy_group(src, dst, limits: Mapping[str, int] | None = None) -> None:
         if name in unlimited:
             sizes[name] = min(sizes[name], int(limit))
     dst.dimensions = {name: (None if name in unlimited else sizes[name]) for name in sizes}
+    size_by_scale(dst)
     pairs = []
     for name, var in src.variables.items():
         sds = var._h5ds
@@ -75,8 +78,9 @@ def _copy_group(src, dst, limits: Mapping[str, int] | None = None) -> None:
             kwargs["fillvalue"] = fill
         dtype = h5py.string_dtype() if h5py.check_string_dtype(sds.dtype) else sds.dtype
         dvar = dst.create_variable(name, var.dimensions, dtype, **kwargs)
+        dvar_attrs = dvar.attrs
         for k, v in attrs.items():
-            dvar.attrs[k] = v
+            dvar_attrs[k] = v
         shape = tuple(
             min(n, sizes[d]) if d in unlimited and d in limits else n
             for n, d in zip(sds.shape, var.dimensions, strict=True)

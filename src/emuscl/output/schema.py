@@ -193,21 +193,23 @@ def set_var_attrs(var, name: str, geometry: str = "planar") -> None:
     :data:`GEOMETRY_META`) and, for flags, ``flag_values``/``flag_meanings``."""
     dtype, units, long_name = META[name]
     units, long_name = GEOMETRY_META.get((name, geometry), (units, long_name))
-    var.attrs["units"] = units
-    var.attrs["long_name"] = long_name
+    attrs = var.attrs  # each ``var.attrs`` opens the dataset again
+    attrs["units"] = units
+    attrs["long_name"] = long_name
     for key, value in TIME_AXIS_ATTRS.get(name, {}).items():
-        var.attrs[key] = value
+        attrs[key] = value
     if name in FLAGS:
         values, meanings = FLAGS[name]
-        var.attrs["flag_values"] = np.array(values, dtype=dtype)
-        var.attrs["flag_meanings"] = meanings
+        attrs["flag_values"] = np.array(values, dtype=dtype)
+        attrs["flag_meanings"] = meanings
 
 
 def set_phase_flags(var) -> None:
     """The phase codes of :mod:`emuscl.materials` as CF flags of the ``phase`` variable."""
     codes = sorted(PHASE_NAMES)
-    var.attrs["flag_values"] = np.array(codes, dtype=I1)
-    var.attrs["flag_meanings"] = " ".join(PHASE_NAMES[c] for c in codes)
+    attrs = var.attrs
+    attrs["flag_values"] = np.array(codes, dtype=I1)
+    attrs["flag_meanings"] = " ".join(PHASE_NAMES[c] for c in codes)
 
 
 # --------------------------------------------------------------------------- attributes

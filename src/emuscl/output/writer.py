@@ -24,6 +24,7 @@ import numpy as np
 
 from ..errors import InputError, OutputError, one_line, package_version
 from . import lock
+from .dimensions import size_by_scale
 from .groups import create_group, file_layout, group_content, write_in_place
 from .io_errors import (
     IO_ERRORS, abandon, errno_of, handle_identity, io_failure, path_identity, replaced,
@@ -152,9 +153,11 @@ class RunWriter:
     def _create_schema(self, nc, static, global_attrs) -> None:
         n = self.n_cells
         geometry = str(global_attrs.get(GEOMETRY_ATTR, "planar"))
+        root_attrs = nc.attrs  # each ``.attrs`` looks the HDF5 object up again
         for k, v in global_attrs.items():
-            nc.attrs[k] = v
+            root_attrs[k] = v
         nc.dimensions = {"time": None, "cell": n, "node": n + 1, STEP_DIM: None, "event": None}
+        size_by_scale(nc)
         t = nc.create_variable("time", ("time",), F8, chunks=(TIME_CHUNK,))
         set_var_attrs(t, "time")
         for name in CELL_STATIC:
@@ -178,8 +181,9 @@ class RunWriter:
             for var_name, q in zip(probe_variables(p), PROBE_QUANTITIES, strict=True):
                 var = nc.create_variable(var_name, (STEP_DIM,), F8, chunks=(STEP_CHUNK,))
                 units, what = PROBE_META[q]
-                var.attrs["units"] = units
-                var.attrs["long_name"] = f"probe {p}: {what}"
+                attrs = var.attrs
+                attrs["units"] = units
+                attrs["long_name"] = f"probe {p}: {what}"
         for name in EVENT_VARS:
             var = nc.create_variable(name, ("event",), META[name][0], chunks=(EVENT_CHUNK,))
             set_var_attrs(var, name)
