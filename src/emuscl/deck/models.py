@@ -82,7 +82,10 @@ FileName = Annotated[str, AfterValidator(_checker("", ""))]
 
 class _Model(BaseModel):
     # strict: no silent string-to-number coercion; TOML integers are accepted for floats.
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    # defer_build: the validators are built on a model's first use, so that a deck's
+    # first validation builds DeckModel's alone (its members inline) instead of one for
+    # every model at import.
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, defer_build=True)
 
 
 class FrameSpacingModel(_Model):
