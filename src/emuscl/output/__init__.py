@@ -8,6 +8,7 @@ and the canonical rewrite are described in ``docs/output.md``.
 * :mod:`.groups` -- named groups (``checkpoint``, ``failure``): writing, :func:`read_group`;
 * :mod:`.reader` -- :func:`open_run` of a live or torn file, and its errors;
 * :mod:`.repair` -- :func:`repair_run` and the canonical rewrite.
+* :mod:`.dimensions` -- the dimensions of a file being created, sized by their scales.
 """
 
 from __future__ import annotations
