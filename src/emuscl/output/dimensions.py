@@ -18,14 +18,23 @@ from h5netcdf.dimensions import Dimension
 
 class _ScaleSizedDimension(Dimension):
     """A dimension whose size is its scale's length (unlimited) or the size it was
-    created with (fixed), and whose unlimitedness (fixed at its creation) is read from
-    the file once."""
+    created with (fixed), and whose unlimitedness and netCDF id (fixed when it was
+    created) are read from the file once."""
 
     def isunlimited(self):
         unlimited = self.__dict__.get("_emuscl_unlimited")
         if unlimited is None:
             unlimited = self.__dict__["_emuscl_unlimited"] = Dimension.isunlimited(self)
         return unlimited
+
+    @property
+    def _dimid(self):
+        # the scale's _Netcdf4Dimid, written once when the scale is made (and with the same
+        # value when a coordinate variable takes the scale's place)
+        dimid = self.__dict__.get("_emuscl_dimid")
+        if dimid is None:
+            dimid = self.__dict__["_emuscl_dimid"] = Dimension._dimid.fget(self)
+        return dimid
 
     @property
     def size(self):
