@@ -72,13 +72,36 @@ PHASES = [
     ("numba", "import numba"),
     ("Numba's CPU target (first kernel call), without SciPy's BLAS",
      "from emuscl import jit; jit.load_target_without_blas(); jit._load_target()"),
-    ("pydantic, the deck models", "import emuscl.deck"),
-    ("read and validate the deck (kernels of the states from the cache)",
-     "problem = emuscl.deck.load_deck(DECK)"),
+    ("pydantic, the deck models (their validators are built on first use)",
+     "import emuscl.deck"),
+    ("read and validate the deck (the deck's validator; kernels of the states from the "
+     "cache)", "problem = emuscl.deck.load_deck(DECK)"),
     ("emuscl.riemann.solution (kernel modules)", "import emuscl.riemann.solution as s"),
     ("solve (the solver's kernels from the cache)",
      "s.solve(*emuscl.deck.riemann_layers(problem))"),
 ]
+
+#: ``emuscl riemann`` with a stand-in ``numba`` module whose ``njit`` returns the function
+#: (NUMBA_DISABLE_JIT): the kernels run as Python and Numba is not imported. A measurement
+#: of what the command would take without Numba, not a way to run emuscl.
+WITHOUT_NUMBA = """
+import os, sys, types
+os.environ["NUMBA_DISABLE_JIT"] = "1"
+def njit(*args, **options):
+    return args[0] if len(args) == 1 and callable(args[0]) and not options else (lambda f: f)
+stand_in = {name: types.ModuleType(name) for name in
+            ("numba", "numba.core", "numba.core.cgutils", "numba.extending", "numba.types")}
+stand_in["numba"].njit = njit
+stand_in["numba"].prange = range
+stand_in["numba"].types = stand_in["numba.types"]
+stand_in["numba.extending"].overload = lambda *a, **k: (lambda f: f)
+stand_in["numba.extending"].intrinsic = lambda f: f
+stand_in["numba.core"].cgutils = stand_in["numba.core.cgutils"]
+sys.modules.update(stand_in)
+from emuscl.cli import main
+sys.argv[0] = "emuscl"
+main()
+"""
 
 #: Libraries the riemann/run/deck paths must not import (timed alone, for the table).
 HEAVY = ["scipy.linalg", "xarray", "matplotlib.pyplot", "dask", "pint", "tqdm", "h5netcdf"]
@@ -134,6 +157,20 @@ def _phase_script(upto: int) -> str:
     return "\n".join(lines)
 
 
+def without_numba(tree: Path, repeat: int, work: Path) -> tuple[float, float, bool]:
+    """(best wall, least CPU, same output) of ``emuscl riemann riemann_I.toml --json`` with
+    its kernels run as Python (:data:`WITHOUT_NUMBA`), against the real command's output."""
+    env = _env(tree, str(work / "pyc-phases"))
+    args = ["riemann", str(ROOT / "examples" / "riemann_I.toml"), "--json"]
+    real = subprocess.run([sys.executable, "-m", "emuscl", *args], env=env,
+                          capture_output=True, text=True, check=True).stdout
+    python = subprocess.run([sys.executable, "-c", WITHOUT_NUMBA, *args], env=env,
+                            capture_output=True, text=True, check=True).stdout
+    times = [_wall_cpu([sys.executable, "-c", WITHOUT_NUMBA, *args], env)
+             for _ in range(repeat)]
+    return min(t for t, _ in times), min(c for _, c in times), python == real
+
+
 def phase_times(tree: Path, repeat: int, work: Path) -> list:
     env = _env(tree, str(work / "pyc-phases"))
     deck = str(ROOT / "examples" / "riemann_I.toml")
@@ -187,15 +224,37 @@ What a command loads:
 - `emuscl riemann`, `run` and `deck`, run as a command, end the process once done (exit
   handlers run, streams flushed) without the interpreter's teardown of every imported
   module, Numba's and LLVM's included (`emuscl.cli._end_process`).
+- The deck's pydantic models build their validators on first use (`defer_build`): the
+  first validation builds `DeckModel`'s alone, with its members inline, instead of one
+  validator per model when `emuscl.deck` is imported.
+- The run file's schema and its canonical rewrite go through h5netcdf, but the
+  dimensions of the file being created answer their sizes from their own scales
+  (`emuscl.output.dimensions`): h5netcdf sizes an unlimited dimension by opening every
+  variable attached to it, once per new variable (quadratic in the ~70 variables of a
+  run file, twice). The file's bytes are the same (`tests/test_output_dimensions.py`).
 - `tests/test_startup.py` checks which libraries each of these commands imports.
 
 What is left (the phase table): numpy, `import numba` and Numba's CPU target are about
-two thirds of `emuscl riemann`, and cannot be put off by a command that runs kernels; the
-deck's pydantic models (built when `emuscl.deck` is imported, and needed by the first
-validation anyway) and loading the cached kernels most of the rest. `emuscl run` adds
-the scheme's kernels and the output file: h5netcdf's schema writes and the canonical
-rewrite (docs/output.md) are about a fifth of its time, slow in h5netcdf's lookups of
-the unlimited dimensions' sizes, left as they are.
+two thirds of `emuscl riemann`, and cannot be put off by a command that runs kernels:
+with Numba imported, `emuscl riemann --json` cannot reach 0.5 s (interpreter, numpy,
+numba and the target alone are more on a quiet machine). The target's load is Numba's
+`refresh` of its typing and lowering registries, which `Cache.load_overload` calls
+before every cached kernel it loads; loading the kernels without it runs `emuscl
+riemann` but crashes `emuscl run` (the runtime the allocating kernels need is set up
+there), so it is not skipped. Each `@njit(cache=True)` function costs a Dispatcher and a
+cache locator at import (Numba writes and removes a temporary file in `__pycache__` for
+each, to check that it is writable): about 180 of them for `emuscl riemann`, 250 for
+`run`. Without Numba at all (the last line below: the kernels as Python functions, the
+same output for this deck) the command is well under the target; it would take every
+kernel module importing `njit`/`prange` from `emuscl.jit`, which would import Numba only
+when kernels are compiled, and a command switch to Python kernels before the first
+kernel module is imported. By hand, the Mie-Grueneisen examples
+`copper_symmetric_impact.toml` and `pyko_test1_al_cu.toml` gave the same JSON that way
+too, in less than half the compiled command's CPU time. `emuscl run` adds the
+scheme's kernels and the output file: what h5netcdf still spends on its per-variable
+lookups of the HDF5 objects (every attribute, scale attachment and dimension id opens
+the dataset again), left as it is (writing the schema with h5py alone would have to
+repeat h5netcdf's layout byte for byte).
 """
 
 
@@ -205,7 +264,8 @@ def _commit(tree: Path) -> str:
     return done.stdout.strip() or tree.name
 
 
-def markdown(trees, best, phases, load: str, cpu: dict | None = None) -> str:
+def markdown(trees, best, phases, load: str, cpu: dict | None = None,
+             python: tuple | None = None) -> str:
     names = ["before", "after"] if len(trees) == 2 else [t.name for t in trees]
     commits = ", ".join(f"{n}: {_commit(t)}" for n, t in zip(names, trees, strict=True))
     cpu = cpu or {}
@@ -228,6 +288,13 @@ def markdown(trees, best, phases, load: str, cpu: dict | None = None) -> str:
               "timed in a fresh process after the earlier ones):", "",
               "| phase | time (s) |", "|---|---:|"]
     lines += [f"| {label} | {t:.3f} |" for label, t in phases]
+    if python is not None:
+        wall, used, same = python
+        lines += ["", "Without Numba (the last tree; `WITHOUT_NUMBA` in the script: a stand-in "
+                  "`numba` module, the kernels run as Python): `emuscl riemann riemann_I.toml "
+                  f"--json` {wall:.2f} s (CPU {used:.2f} s), its output "
+                  + ("the same as the compiled command's." if same
+                     else "DIFFERENT from the compiled command's.")]
     return "\n".join(lines) + "\n"
 
 
@@ -243,10 +310,11 @@ def main(argv=None) -> int:
         load_before = os.getloadavg()
         best, cpu = command_times(trees, args.repeat, work)
         phases = phase_times(trees[-1], args.repeat, work)
+        python = without_numba(trees[-1], args.repeat, work)
         load_after = os.getloadavg()
     load = (f"{load_before[0]:.2f} at the start, {load_after[0]:.2f} at the end "
             f"({os.cpu_count()} cores)")
-    text = markdown(trees, best, phases, load, cpu)
+    text = markdown(trees, best, phases, load, cpu, python)
     out = ROOT / "benchmarks" / "results" / "startup.md"
     out.parent.mkdir(exist_ok=True)
     out.write_text(text)
