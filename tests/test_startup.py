@@ -104,15 +104,19 @@ def test_run_without_plots_opens_no_dataset(tmp_path, sod_deck):
     assert loaded(modules, HEAVY) == []
 
 
-def test_scipy_stays_importable_after_a_kernel_call(tmp_path):
-    """The CPU target loads without SciPy's BLAS, and SciPy still imports afterwards."""
-    script = ("from emuscl import jit; jit.load_target_without_blas(); "
+def test_cached_kernels_load_without_numbas_target_and_new_kernels_still_compile(tmp_path):
+    """The command's cached kernels load without Numba's registries (nor SciPy's BLAS);
+    a kernel compiled afterwards gets them, np.dot with the BLAS included."""
+    script = ("import sys; from emuscl import kernel_loading; "
+              "assert kernel_loading.load_cached_kernels_only(); "
               "from emuscl.deck import load_deck; load_deck(r'%s'); "
-              "import scipy.linalg, numba.np.arraymath as a; print(a._HAVE_BLAS, "
+              "print('numba.np.arraymath' in sys.modules, 'scipy.linalg' in sys.modules); "
+              "import numba, numpy as np; dot = numba.njit(lambda a: np.dot(a, a)); "
+              "import scipy.linalg; print(dot(np.ones(3)), "
               "scipy.linalg.solve([[2.0]], [4.0])[0])" % RIEMANN_DECK)
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
     done = subprocess.run([sys.executable, "-W", "ignore", "-c", script], capture_output=True,
                           text=True, env=env, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["False", "2.0"]
+    assert done.stdout.split() == ["False", "False", "3.0", "2.0"]

@@ -25,9 +25,10 @@ parser stays cheap, and a command line builds only its subcommand's parser. Befo
 build without it, or without the optional dependencies the subcommand names
 (``EXTRA_MODULES``), is reported in one line. Every subcommand's output option is
 ``args.output``. A subcommand that runs no kernels but emuscl's sets
-``ONLY_EMUSCL_KERNELS = True``: Numba's target then loads without SciPy's BLAS
-(:func:`emuscl.jit.load_target_without_blas`). A subcommand with ``STOPS_ON_SIGNALS =
-True`` gets the SIGINT/SIGTERM handling of :mod:`.signals` before its library is
+``ONLY_EMUSCL_KERNELS = True``: its cached kernels then load without Numba's CPU target
+(:func:`emuscl.kernel_loading.load_cached_kernels_only`; with a Numba it does not know,
+the target loads without SciPy's BLAS, :func:`emuscl.jit.load_target_without_blas`). A
+subcommand with ``STOPS_ON_SIGNALS = True`` gets the SIGINT/SIGTERM handling of :mod:`.signals` before its library is
 imported.
 """
 
@@ -129,9 +130,10 @@ def _import_library(command: str, module) -> None:
 def _dispatch(command: str, args) -> int:
     module = command_module(command)
     if getattr(module, "ONLY_EMUSCL_KERNELS", False):
-        from .. import jit
+        from .. import jit, kernel_loading
 
-        jit.load_target_without_blas()
+        if not kernel_loading.load_cached_kernels_only():
+            jit.load_target_without_blas()
     _import_library(command, module)
     code = module.main(args)
     return errors.OK if code is None else int(code)
