@@ -70,8 +70,8 @@ PHASES = [
     ("emuscl.cli (argparse; no parser built yet)", "import emuscl.cli"),
     ("numpy", "import numpy"),
     ("numba", "import numba"),
-    ("Numba's CPU target (first kernel call), without SciPy's BLAS",
-     "from emuscl import jit; jit.load_target_without_blas(); jit._load_target()"),
+    ("Numba's cached kernels set to load without its CPU target (emuscl.kernel_loading)",
+     "from emuscl import kernel_loading; kernel_loading.load_cached_kernels_only()"),
     ("pydantic, the deck models (their validators are built on first use)",
      "import emuscl.deck"),
     ("read and validate the deck (the deck's validator; kernels of the states from the "
@@ -208,12 +208,17 @@ What a command loads:
 - `emuscl` builds only the parser of the subcommand its command line names (all of them
   for `emuscl --help`); the package version (`importlib.metadata`) is read only for
   `--version` and for the output's attributes.
-- Numba's CPU target loads once per process, on the first kernel call, also when every
-  kernel comes from the cache; it would import `scipy.linalg` to find a BLAS, which
-  emuscl's kernels do not use. `emuscl riemann`, `run` and `deck` load the target with
-  `scipy.linalg` hidden (`emuscl.jit.load_target_without_blas`; the library itself does
-  not, a program's own kernels may need the BLAS); `import numba` still imports the
-  top-level `scipy` package.
+- Before Numba loads a kernel from its cache it refreshes its CPU target: it imports and
+  installs all its typing and lowering registries (and `scipy.linalg`, to find a BLAS),
+  once per process, which costs more than loading every kernel a command uses. A cached
+  kernel is machine code and needs only Numba's runtime: `emuscl riemann`, `run` and
+  `deck` load their cached kernels with the runtime initialised and no refresh
+  (`emuscl.kernel_loading`); a kernel that has to be compiled gets the refresh from
+  Numba's compiler. The library itself does not do this (it changes every cached load of
+  the process). With a Numba whose cache lacks the private methods this needs, the
+  target loads as before, with `scipy.linalg` hidden (`emuscl.jit.load_target_without_blas`:
+  emuscl's kernels use no BLAS). `import numba` still imports the top-level `scipy`
+  package.
 - Each cached kernel loads on its first call: `emuscl riemann` loads the kernels of the
   deck's states and of the exact solver only, not the scheme's (`emuscl.scheme.driver`
   is not imported).
@@ -234,18 +239,15 @@ What a command loads:
   run file, twice). The file's bytes are the same (`tests/test_output_dimensions.py`).
 - `tests/test_startup.py` checks which libraries each of these commands imports.
 
-What is left (the phase table): numpy, `import numba` and Numba's CPU target are about
-two thirds of `emuscl riemann`, and cannot be put off by a command that runs kernels:
-with Numba imported, `emuscl riemann --json` cannot reach 0.5 s (interpreter, numpy,
-numba and the target alone are more on a quiet machine). The target's load is Numba's
-`refresh` of its typing and lowering registries, which `Cache.load_overload` calls
-before every cached kernel it loads; loading the kernels without it runs `emuscl
-riemann` but crashes `emuscl run` (the runtime the allocating kernels need is set up
-there), so it is not skipped. Each `@njit(cache=True)` function costs a Dispatcher and a
+What is left (the phase table): numpy and `import numba` are about half of `emuscl
+riemann` and cannot be put off by a command that runs kernels: with Numba imported,
+`emuscl riemann --json` does not reach 0.5 s (on the lead's quiet machine the
+interpreter, numpy and `import numba` alone took 0.39 s, and pydantic with the deck's
+models 0.21 s). Each `@njit(cache=True)` function costs a Dispatcher and a
 cache locator at import (Numba writes and removes a temporary file in `__pycache__` for
 each, to check that it is writable): about 180 of them for `emuscl riemann`, 250 for
-`run`. Without Numba at all (the last line below: the kernels as Python functions, the
-same output for this deck) the command is well under the target; it would take every
+`run`. Running `emuscl riemann` without Numba (the last line below: the kernels as
+Python functions, a stand-in `numba` module, measurement only) would take every
 kernel module importing `njit`/`prange` from `emuscl.jit`, which would import Numba only
 when kernels are compiled, and a command switch to Python kernels before the first
 kernel module is imported. By hand, the Mie-Grueneisen examples
