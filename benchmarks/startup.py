@@ -90,13 +90,16 @@ os.environ["NUMBA_DISABLE_JIT"] = "1"
 def njit(*args, **options):
     return args[0] if len(args) == 1 and callable(args[0]) and not options else (lambda f: f)
 stand_in = {name: types.ModuleType(name) for name in
-            ("numba", "numba.core", "numba.core.cgutils", "numba.extending", "numba.types")}
+            ("numba", "numba.core", "numba.core.cgutils", "numba.core.caching",
+             "numba.extending", "numba.types")}
 stand_in["numba"].njit = njit
 stand_in["numba"].prange = range
 stand_in["numba"].types = stand_in["numba.types"]
 stand_in["numba.extending"].overload = lambda *a, **k: (lambda f: f)
 stand_in["numba.extending"].intrinsic = lambda f: f
 stand_in["numba.core"].cgutils = stand_in["numba.core.cgutils"]
+stand_in["numba.core"].caching = stand_in["numba.core.caching"]
+stand_in["numba.core.caching"].Cache = type("Cache", (), {})  # nothing to load from
 sys.modules.update(stand_in)
 from emuscl.cli import main
 sys.argv[0] = "emuscl"
