@@ -253,9 +253,10 @@ each, to check that it is writable): about 180 of them for `emuscl riemann`, 250
 Python functions, a stand-in `numba` module, measurement only) would take every
 kernel module importing `njit`/`prange` from `emuscl.jit`, which would import Numba only
 when kernels are compiled, and a command switch to Python kernels before the first
-kernel module is imported. By hand, the Mie-Grueneisen examples
+kernel module is imported (by hand, the Mie-Grueneisen examples
 `copper_symmetric_impact.toml` and `pyko_test1_al_cu.toml` gave the same JSON that way
-too, in less than half the compiled command's CPU time. `emuscl run` adds the
+too; that the Python kernels give the compiled ones' bits is not guaranteed in
+general). `emuscl run` adds the
 scheme's kernels and the output file: what h5netcdf still spends on its per-variable
 lookups of the HDF5 objects (every attribute, scale attachment and dimension id opens
 the dataset again), left as it is (writing the schema with h5py alone would have to
