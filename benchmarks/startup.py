@@ -247,9 +247,9 @@ riemann` and cannot be put off by a command that runs kernels: with Numba import
 `emuscl riemann --json` does not reach 0.5 s (on the lead's quiet machine the
 interpreter, numpy and `import numba` alone took 0.39 s, and pydantic with the deck's
 models 0.21 s). Each `@njit(cache=True)` function costs a Dispatcher and a
-cache locator at import (Numba writes and removes a temporary file in `__pycache__` for
-each, to check that it is writable): about 180 of them for `emuscl riemann`, 250 for
-`run`. Running `emuscl riemann` without Numba (the last line below: the kernels as
+cache locator at import, about 180 of them for `emuscl riemann`, 250 for `run` (Numba
+also writes and removes a temporary file in the `__pycache__` for each, to check that it
+is writable: the command checks each directory once, `emuscl.kernel_loading`). Running `emuscl riemann` without Numba (the last line below: the kernels as
 Python functions, a stand-in `numba` module, measurement only) would take every
 kernel module importing `njit`/`prange` from `emuscl.jit`, which would import Numba only
 when kernels are compiled, and a command switch to Python kernels before the first

@@ -120,3 +120,20 @@ def test_cached_kernels_load_without_numbas_target_and_new_kernels_still_compile
                           text=True, env=env, timeout=300)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["False", "False", "3.0", "2.0"]
+
+
+def test_each_kernel_cache_directory_is_checked_once():
+    """Numba's check that a cache directory is writable runs once per directory, not once
+    per kernel, for the command's kernel modules."""
+    script = ("from emuscl import kernel_loading as k; assert k.load_cached_kernels_only(); "
+              "calls = []; check = k._numba_ensure_cache_path; "
+              "k._numba_ensure_cache_path = lambda self: (calls.append(1), check(self)); "
+              "import emuscl.scheme.driver; "
+              "print(len(calls), len(k._writable_cache_paths))")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
+    done = subprocess.run([sys.executable, "-W", "ignore", "-c", script], capture_output=True,
+                          text=True, env=env, timeout=300)
+    assert done.returncode == 0, done.stderr
+    calls, directories = map(int, done.stdout.split())
+    assert calls == directories >= 2  # emuscl/, scheme/ ...: for some 200 kernels

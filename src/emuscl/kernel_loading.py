@@ -8,9 +8,14 @@ machine code and needs none of that, only Numba's runtime (NRT, for the kernels 
 allocate arrays). A kernel that has to be compiled (not in the cache, or stale) is
 compiled as usual: Numba's compiler refreshes the target itself first.
 
-The ``emuscl`` command asks for this (:func:`load_cached_kernels_only`) for the
-subcommands that run only emuscl's kernels; the library never does, as it changes how
-every cached kernel of the process loads.
+Each ``@njit(cache=True)`` function also checks, when it is decorated, that its cache
+directory is writable, by creating and deleting a temporary file there: a few hundred
+times for the same few directories when an ``emuscl`` command imports its kernel
+modules. Here each directory is checked once per process.
+
+The ``emuscl`` command asks for both (:func:`load_cached_kernels_only`) for the
+subcommands that run only emuscl's kernels, before it imports them; the library never
+does, as it changes how every cached kernel of the process loads.
 """
 
 from __future__ import annotations
@@ -28,14 +33,35 @@ def _load_overload(self, sig, target_context):
         return self._load_overload(sig, target_context)
 
 
+#: The cache directories found writable in this process.
+_writable_cache_paths: set[str] = set()
+#: Numba's own ``_CacheLocator.ensure_cache_path``, once replaced.
+_numba_ensure_cache_path = None
+
+
+def _ensure_cache_path_once(self):
+    """``numba.core.caching._CacheLocator.ensure_cache_path``, once per directory."""
+    path = self.get_cache_path()
+    if path not in _writable_cache_paths:
+        _numba_ensure_cache_path(self)
+        _writable_cache_paths.add(path)
+
+
 def load_cached_kernels_only() -> bool:
     """Have Numba load every cached kernel of this process without refreshing its CPU
-    target. Returns False, changing nothing, when Numba's cache does not have the
-    methods this relies on (:data:`_CACHE_METHODS`); the caller then loads the target
-    as before (:func:`emuscl.jit.load_target_without_blas`)."""
+    target, and check each cache directory once. Returns False, changing nothing, when
+    Numba's cache does not have the methods this relies on (:data:`_CACHE_METHODS`); the
+    caller then loads the target as before (:func:`emuscl.jit.load_target_without_blas`).
+    """
+    global _numba_ensure_cache_path
     from numba.core import caching
 
     if not all(hasattr(caching.Cache, name) for name in _CACHE_METHODS):
         return False
     caching.Cache.load_overload = _load_overload
+    locator = getattr(caching, "_CacheLocator", None)
+    ensure = getattr(locator, "ensure_cache_path", None)
+    if ensure is not None and ensure is not _ensure_cache_path_once:
+        _numba_ensure_cache_path = ensure
+        locator.ensure_cache_path = _ensure_cache_path_once
     return True
