@@ -51,12 +51,16 @@ state = { rho = 0.125, u = 0.0, p = 1.0e4 }
 
 
 def imported(tmp_path, *args) -> set[str]:
-    """The modules imported by ``emuscl ARGS`` (which must exit 0)."""
+    """The modules imported by ``emuscl ARGS`` (which must exit 0), with a warm Numba
+    cache: the command runs once first (a kernel compiled in the process loads Numba's
+    registries, scipy.linalg among them)."""
     names = tmp_path / "modules.json"
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
-    done = subprocess.run([sys.executable, "-c", WRAPPER, str(names), *map(str, args)],
-                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
+    for _ in range(2):
+        done = subprocess.run([sys.executable, "-c", WRAPPER, str(names), *map(str, args)],
+                              capture_output=True, text=True, cwd=tmp_path, env=env,
+                              timeout=300)
     assert done.returncode == 0, done.stderr
     result = json.loads(names.read_text())
     assert result["code"] == 0, done.stderr
