@@ -11,7 +11,7 @@ import math
 
 from numba import njit, prange
 
-from ..eos import cell_pressure, gas_energy, gas_isentropic_pressure
+from ..eos import cell_pressure, gas_energy, gas_isentropic_pressure, gas_pressure
 from ..jit import INLINE, JIT, loop_kernels
 from ..deviator import solid_stress_update
 from ..materials import GAS, PHASE, SOLID
@@ -83,6 +83,51 @@ def updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left, u_right, 
                             x_left, x_right, u_left, u_right, p_left, p_right, p_hoop)
 
 
+@njit(**INLINE)
+def update_cell(params, cell_f, cell_i, node_f, j, dt, flags, geometry):
+    """:func:`_update_cells` at cell j; returns 1 if the cell would leave its EOS (then
+    ``flags[j]`` is 1 and the cell is kept), else 0."""
+    row = cell_i[CI_ROW, j]
+    u_left = node_f[N_AVG_U_PLUS, j]
+    u_right = node_f[N_AVG_U_MINUS, j + 1]
+    p_left = node_f[N_AVG_P, j]
+    p_right = node_f[N_AVG_P, j + 1]
+    V_old = cell_f[C_V, j]
+    tau_tz_new = 0.0
+    V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
+                                       u_right, p_left, p_right)
+    phase = int(params[row, PHASE])
+    if is_free_gas_border(params, row, p_left, p_right):
+        # on the isentrope (3.19b), as water and solids: decoding e = E - u^2/2 from
+        # the average of a fan into vacuum would add half its velocity variance to e
+        P_new = gas_isentropic_pressure(params, row, V_old, cell_f[C_P, j], V_new)
+        E_new = gas_energy(params, row, V_new, u_new, P_new)
+        tau_new = 0.0
+    elif phase == GAS:  # (5.6), as cell_pressure, without its call
+        P_new = gas_pressure(params, row, V_new, u_new, E_new)
+        tau_new = 0.0
+    elif geometry == GEOMETRY_PLANAR or phase != SOLID:
+        P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new,
+                                       E_new)
+    else:
+        x_left, x_right = cell_ends(node_f, j)
+        P_new, tau_new, tau_tz_new = solid_stress_update(
+            params, row, V_old, cell_f[C_TAU, j], cell_f[C_TAU_TZ, j], V_new, u_new, E_new,
+            cell_hoop_strain(dt, x_left, x_right, u_left, u_right), geometry)
+    if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
+        flags[j] = 1
+        return 1
+    flags[j] = 0
+    cell_f[C_V, j] = V_new
+    cell_f[C_U, j] = u_new
+    cell_f[C_E, j] = E_new
+    cell_f[C_P, j] = P_new
+    cell_f[C_TAU, j] = tau_new
+    if geometry == GEOMETRY_CYLINDRICAL:
+        cell_f[C_TAU_TZ, j] = tau_tz_new
+    return 0
+
+
 def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags, geometry):
     """Conservative update (5.1) and cell pressures (5.4)-(5.6) (off planar the
     area-weighted update, :func:`updated_cell`); the nodes move (5.7) in
@@ -98,46 +143,22 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags, geometry):
     reset to match (it loses the kinetic energy of its sub-cell velocity spread).
 
     ``flags[j]`` becomes 1 where cell j would leave its EOS (that cell is kept); then
-    the first such cell is reported."""
+    the first such cell is reported.
+
+    The planar loop is a copy of its own (:func:`update_cell` inlined with the constant
+    ``GEOMETRY_PLANAR``, so the compiler drops the geometric branches from it:
+    docs/kernels.md, "Planar loops")."""
     failed = 0
-    for j in prange(cell_f.shape[1]):
-        if j < 0:  # never (see emuscl.jit.loop_kernels)
-            continue
-        row = cell_i[CI_ROW, j]
-        u_left = node_f[N_AVG_U_PLUS, j]
-        u_right = node_f[N_AVG_U_MINUS, j + 1]
-        p_left = node_f[N_AVG_P, j]
-        p_right = node_f[N_AVG_P, j + 1]
-        V_old = cell_f[C_V, j]
-        tau_tz_new = 0.0
-        V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
-                                           u_right, p_left, p_right)
-        if is_free_gas_border(params, row, p_left, p_right):
-            # on the isentrope (3.19b), as water and solids: decoding e = E - u^2/2 from
-            # the average of a fan into vacuum would add half its velocity variance to e
-            P_new = gas_isentropic_pressure(params, row, V_old, cell_f[C_P, j], V_new)
-            E_new = gas_energy(params, row, V_new, u_new, P_new)
-            tau_new = 0.0
-        elif geometry == GEOMETRY_PLANAR or int(params[row, PHASE]) != SOLID:
-            P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new,
-                                           E_new)
-        else:
-            x_left, x_right = cell_ends(node_f, j)
-            P_new, tau_new, tau_tz_new = solid_stress_update(
-                params, row, V_old, cell_f[C_TAU, j], cell_f[C_TAU_TZ, j], V_new, u_new, E_new,
-                cell_hoop_strain(dt, x_left, x_right, u_left, u_right), geometry)
-        if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
-            flags[j] = 1
-            failed += 1
-            continue
-        flags[j] = 0
-        cell_f[C_V, j] = V_new
-        cell_f[C_U, j] = u_new
-        cell_f[C_E, j] = E_new
-        cell_f[C_P, j] = P_new
-        cell_f[C_TAU, j] = tau_new
-        if geometry == GEOMETRY_CYLINDRICAL:
-            cell_f[C_TAU_TZ, j] = tau_tz_new
+    if geometry == GEOMETRY_PLANAR:
+        for j in prange(cell_f.shape[1]):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            failed += update_cell(params, cell_f, cell_i, node_f, j, dt, flags, GEOMETRY_PLANAR)
+    else:
+        for j in prange(cell_f.shape[1]):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            failed += update_cell(params, cell_f, cell_i, node_f, j, dt, flags, geometry)
     if failed > 0:
         return _first_flagged(flags, diag)
     return STEP_OK
