@@ -44,7 +44,7 @@ from .materials import (
     WATER,
     YIELD_Y,
 )
-from .jit import JIT, JIT_ALLOCATING
+from .jit import INLINE, JIT, JIT_ALLOCATING
 from .mie_gruneisen import (
     elastic_lagrangian_c2, hydrostatic_pressure, is_mie_gruneisen, mg_constants, state_energy,
 )
@@ -297,10 +297,12 @@ def mie_gruneisen_update(params, row, V_old, tau_old, V_new, u_new, E_new):
     return hydrostatic_pressure(params, row, V_new, e) + (4.0 / 3.0) * tau, tau
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def cell_pressure(params, row, V_old, tau_old, V_new, u_new, E_new):
     """(P, tau) of a cell after the conservative update, by phase: (5.4), (5.5), (5.6);
-    a Mie-Grueneisen solid by :func:`mie_gruneisen_update`."""
+    a Mie-Grueneisen solid by :func:`mie_gruneisen_update`. Inlined into the update's
+    loop (a call per cell costs more than (5.4)-(5.6)); the Mie-Grueneisen update stays a
+    call."""
     phase = int(params[row, PHASE])
     if phase == SOLID:
         if is_mie_gruneisen(params, row):

@@ -163,6 +163,133 @@ def _reconstruct_faces(params, cell_f, cell_i, faces):
 reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
 
 
+@njit(**INLINE)
+def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order, eps, cfl,
+                        step_rule, dt_max, geometry):
+    """:func:`_solve_interior_nodes` at node i: returns (1 if the node set NI_STATUS or
+    NI_EVENT else 0, the step bound (5.10) of its two slab ends, at most ``dt_max``)."""
+    marked = 0
+    row_l = cell_i[CI_ROW, i - 1]
+    row_r = cell_i[CI_ROW, i]
+    vl = faces[F_VR, i - 1]
+    ul = faces[F_UR, i - 1]
+    pl = faces[F_PR, i - 1]
+    tl = faces[F_TR, i - 1]
+    vr = faces[F_VL, i]
+    ur = faces[F_UL, i]
+    pr = faces[F_PL, i]
+    tr = faces[F_TL, i]
+    p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
+    gap = node_f[N_XP, i] - node_f[N_XM, i]
+    band = contact_band(params, cell_f, cell_i, node_i, i, eps)
+    if band != eps and node_i[NI_VAC, i] == 0 and node_i[NI_TB, i] != TB_UNBONDED_OPENED:
+        p_v = -contact_tension(params, cell_f, cell_i, i)  # the closed faces of a crack
+    if node_f[N_PV, i] != p_v:  # a read is cheaper than a write that changes nothing
+        node_f[N_PV, i] = p_v
+    if node_i[NI_VAC, i] != 0 and gap > band:
+        status_l, u_l, v_l, c_l, w_l, row_grp_l = free_surface(params, row_l, vl, ul, pl, tl,
+                                                               MATERIAL_LEFT)
+        status_r, u_r, v_r, c_r, w_r, row_grp_r = free_surface(params, row_r, vr, ur, pr, tr,
+                                                               MATERIAL_RIGHT)
+        if status_l != OK or status_r != OK:
+            node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
+            return 1, dt_max
+        node_f[N_USM, i] = u_l
+        node_f[N_USP, i] = u_r
+        node_f[N_PS, i] = 0.0
+        node_f[N_VM, i] = v_l
+        node_f[N_VP, i] = v_r
+        node_f[N_CM, i] = c_l
+        node_f[N_CP, i] = c_r
+        node_i[NI_ITER, i] = 0
+        ut_l = 0.0
+        ut_r = 0.0
+        if order == 2:
+            a_l = area(geometry, node_f[N_XM, i])
+            a_r = area(geometry, node_f[N_XP, i])
+            ut_l = border_velocity_derivative(
+                row_grp_l, a_l * cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
+                a_l * cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1], MATERIAL_LEFT)
+            ut_r = border_velocity_derivative(
+                row_grp_r, a_r * cell_f[C_SU, i] / cell_f[C_DM, i],
+                a_r * cell_f[C_SP, i] / cell_f[C_DM, i], MATERIAL_RIGHT)
+            if geometry != GEOMETRY_PLANAR:
+                g_l, h_l = side_shear(params, row_l, cell_f, i - 1)
+                g_r, h_r = side_shear(params, row_r, cell_f, i)
+                ut_l += border_velocity_source(geometry, node_f[N_XM, i], c_l, v_l, u_l,
+                                               MATERIAL_LEFT, g_l, h_l)
+                ut_r += border_velocity_source(geometry, node_f[N_XP, i], c_r, v_r, u_r,
+                                               MATERIAL_RIGHT, g_r, h_r)
+        node_f[N_UTM, i] = ut_l
+        node_f[N_UTP, i] = ut_r
+        node_f[N_PT, i] = 0.0
+        bound = cfl_bound(dt_max, cfl, step_rule, cell_mass(cell_f, node_f, i - 1, geometry),
+                          w_l)
+        return 0, cfl_bound(bound, cfl, step_rule, cell_mass(cell_f, node_f, i, geometry), w_r)
+    res = solve_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v,
+                     node_f[N_PGUESS, i])
+    if res.status != OK:
+        node_i[NI_STATUS, i] = res.status
+        return 1, dt_max
+    node_f[N_USM, i] = res.u_star_left
+    node_f[N_USP, i] = res.u_star_right
+    node_f[N_PS, i] = res.p_star
+    node_f[N_VM, i] = res.v_star_left
+    node_f[N_VP, i] = res.v_star_right
+    node_f[N_CM, i] = res.c_star_left
+    node_f[N_CP, i] = res.c_star_right
+    node_i[NI_ITER, i] = res.iterations
+    if res.vacuum != 0:
+        # a crack's faces separating within its contact band stay a contact
+        if node_i[NI_VAC, i] == 0 and (band == eps or gap > band):
+            node_i[NI_VAC, i] = 1
+            tuler_butcher = node_i[NI_TB, i] == TB_CRACKED
+            node_i[NI_CAUSE, i] = CAUSE_TULER_BUTCHER if tuler_butcher else CAUSE_RIEMANN
+            if tuler_butcher:
+                node_i[NI_TB, i] = TB_OPENED
+            elif node_i[NI_TB, i] == TB_UNBONDED:
+                node_i[NI_TB, i] = TB_UNBONDED_OPENED
+            if int(params[row_l, PHASE]) == SOLID and int(params[row_r, PHASE]) == SOLID:
+                node_i[NI_CRACKED, i] = 1
+            node_i[NI_EVENT, i] = MARK_OPENED
+            marked += 1
+    elif node_i[NI_VAC, i] != 0:
+        # closed: the slabs move together from now on; the residual offset
+        # (below epsilon) stays, so every slab keeps width = V dm exactly
+        node_i[NI_VAC, i] = 0
+        node_i[NI_CAUSE, i] = CAUSE_RIEMANN
+        node_i[NI_EVENT, i] = MARK_CLOSED
+        marked += 1
+    du_dt = 0.0
+    dp_dt = 0.0
+    flat = (cell_f[C_SU, i - 1] == 0.0 and cell_f[C_SP, i - 1] == 0.0
+            and cell_f[C_SU, i] == 0.0 and cell_f[C_SP, i] == 0.0)  # (4.4) gives 0
+    # an open vacuum here is narrower than its band (see above)
+    a_node = area(geometry, node_f[N_XM, i])
+    if order == 2 and res.vacuum == 0 and not flat:
+        du_dt, dp_dt = node_time_derivatives(
+            res.row_left, a_node * cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
+            a_node * cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1],
+            res.row_right, a_node * cell_f[C_SU, i] / cell_f[C_DM, i],
+            a_node * cell_f[C_SP, i] / cell_f[C_DM, i])
+    if order == 2 and res.vacuum == 0 and geometry != GEOMETRY_PLANAR:
+        g_l, h_l = side_shear(params, row_l, cell_f, i - 1)
+        g_r, h_r = side_shear(params, row_r, cell_f, i)
+        du_src, dp_src = node_sources(geometry, node_f[N_XM, i], res.c_star_left,
+                                      res.v_star_left, res.u_star_left, g_l, h_l,
+                                      res.c_star_right, res.v_star_right,
+                                      res.u_star_right, g_r, h_r)
+        du_dt += du_src
+        dp_dt += dp_src
+    node_f[N_UTM, i] = du_dt
+    node_f[N_UTP, i] = du_dt
+    node_f[N_PT, i] = dp_dt
+    bound = cfl_bound(dt_max, cfl, step_rule, cell_mass(cell_f, node_f, i - 1, geometry),
+                      res.w_left)
+    return marked, cfl_bound(bound, cfl, step_rule, cell_mass(cell_f, node_f, i, geometry),
+                             res.w_right)
+
+
 def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl,
                           step_rule, dt_max, events, diag, geometry):
     """Riemann problems at nodes 1..n-1 with vacuum opening and closing, their GRP
@@ -189,135 +316,29 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     coordinate (times the node's area A(x)) and adds the geometric source of the
     pressure equation and a solid's hoop acceleration
     (:func:`emuscl.scheme.geometry.node_sources`); (5.10) uses each
-    cell's local planar mass (:func:`emuscl.scheme.timestep.cell_mass`)."""
+    cell's local planar mass (:func:`emuscl.scheme.timestep.cell_mass`).
+
+    The planar loop is a copy of its own (:func:`solve_interior_node` inlined with the
+    constant ``GEOMETRY_PLANAR``: docs/kernels.md, "Planar loops")."""
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
     dt_cfl = dt_max
-    for i in prange(1, node_f.shape[1] - 1):
-        if i < 1:  # never (see emuscl.jit.loop_kernels)
-            continue
-        row_l = cell_i[CI_ROW, i - 1]
-        row_r = cell_i[CI_ROW, i]
-        vl = faces[F_VR, i - 1]
-        ul = faces[F_UR, i - 1]
-        pl = faces[F_PR, i - 1]
-        tl = faces[F_TR, i - 1]
-        vr = faces[F_VL, i]
-        ur = faces[F_UL, i]
-        pr = faces[F_PL, i]
-        tr = faces[F_TL, i]
-        p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
-        gap = node_f[N_XP, i] - node_f[N_XM, i]
-        band = contact_band(params, cell_f, cell_i, node_i, i, eps)
-        if band != eps and node_i[NI_VAC, i] == 0 and node_i[NI_TB, i] != TB_UNBONDED_OPENED:
-            p_v = -contact_tension(params, cell_f, cell_i, i)  # the closed faces of a crack
-        if node_f[N_PV, i] != p_v:  # a read is cheaper than a write that changes nothing
-            node_f[N_PV, i] = p_v
-        if node_i[NI_VAC, i] != 0 and gap > band:
-            status_l, u_l, v_l, c_l, w_l, row_grp_l = free_surface(params, row_l, vl, ul, pl, tl,
-                                                                   MATERIAL_LEFT)
-            status_r, u_r, v_r, c_r, w_r, row_grp_r = free_surface(params, row_r, vr, ur, pr, tr,
-                                                                   MATERIAL_RIGHT)
-            if status_l != OK or status_r != OK:
-                node_i[NI_STATUS, i] = status_l if status_l != OK else status_r
-                marked += 1
+    if geometry == GEOMETRY_PLANAR:
+        for i in prange(1, node_f.shape[1] - 1):
+            if i < 1:  # never (see emuscl.jit.loop_kernels)
                 continue
-            node_f[N_USM, i] = u_l
-            node_f[N_USP, i] = u_r
-            node_f[N_PS, i] = 0.0
-            node_f[N_VM, i] = v_l
-            node_f[N_VP, i] = v_r
-            node_f[N_CM, i] = c_l
-            node_f[N_CP, i] = c_r
-            node_i[NI_ITER, i] = 0
-            ut_l = 0.0
-            ut_r = 0.0
-            if order == 2:
-                a_l = area(geometry, node_f[N_XM, i])
-                a_r = area(geometry, node_f[N_XP, i])
-                ut_l = border_velocity_derivative(
-                    row_grp_l, a_l * cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
-                    a_l * cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1], MATERIAL_LEFT)
-                ut_r = border_velocity_derivative(
-                    row_grp_r, a_r * cell_f[C_SU, i] / cell_f[C_DM, i],
-                    a_r * cell_f[C_SP, i] / cell_f[C_DM, i], MATERIAL_RIGHT)
-                if geometry != GEOMETRY_PLANAR:
-                    g_l, h_l = side_shear(params, row_l, cell_f, i - 1)
-                    g_r, h_r = side_shear(params, row_r, cell_f, i)
-                    ut_l += border_velocity_source(geometry, node_f[N_XM, i], c_l, v_l, u_l,
-                                                   MATERIAL_LEFT, g_l, h_l)
-                    ut_r += border_velocity_source(geometry, node_f[N_XP, i], c_r, v_r, u_r,
-                                                   MATERIAL_RIGHT, g_r, h_r)
-            node_f[N_UTM, i] = ut_l
-            node_f[N_UTP, i] = ut_r
-            node_f[N_PT, i] = 0.0
-            bound = cfl_bound(dt_max, cfl, step_rule, cell_mass(cell_f, node_f, i - 1, geometry),
-                              w_l)
-            dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, step_rule,
-                                           cell_mass(cell_f, node_f, i, geometry), w_r))
-            continue
-        res = solve_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v,
-                         node_f[N_PGUESS, i])
-        if res.status != OK:
-            node_i[NI_STATUS, i] = res.status
-            marked += 1
-            continue
-        node_f[N_USM, i] = res.u_star_left
-        node_f[N_USP, i] = res.u_star_right
-        node_f[N_PS, i] = res.p_star
-        node_f[N_VM, i] = res.v_star_left
-        node_f[N_VP, i] = res.v_star_right
-        node_f[N_CM, i] = res.c_star_left
-        node_f[N_CP, i] = res.c_star_right
-        node_i[NI_ITER, i] = res.iterations
-        if res.vacuum != 0:
-            # a crack's faces separating within its contact band stay a contact
-            if node_i[NI_VAC, i] == 0 and (band == eps or gap > band):
-                node_i[NI_VAC, i] = 1
-                tuler_butcher = node_i[NI_TB, i] == TB_CRACKED
-                node_i[NI_CAUSE, i] = CAUSE_TULER_BUTCHER if tuler_butcher else CAUSE_RIEMANN
-                if tuler_butcher:
-                    node_i[NI_TB, i] = TB_OPENED
-                elif node_i[NI_TB, i] == TB_UNBONDED:
-                    node_i[NI_TB, i] = TB_UNBONDED_OPENED
-                if int(params[row_l, PHASE]) == SOLID and int(params[row_r, PHASE]) == SOLID:
-                    node_i[NI_CRACKED, i] = 1
-                node_i[NI_EVENT, i] = MARK_OPENED
-                marked += 1
-        elif node_i[NI_VAC, i] != 0:
-            # closed: the slabs move together from now on; the residual offset
-            # (below epsilon) stays, so every slab keeps width = V dm exactly
-            node_i[NI_VAC, i] = 0
-            node_i[NI_CAUSE, i] = CAUSE_RIEMANN
-            node_i[NI_EVENT, i] = MARK_CLOSED
-            marked += 1
-        du_dt = 0.0
-        dp_dt = 0.0
-        flat = (cell_f[C_SU, i - 1] == 0.0 and cell_f[C_SP, i - 1] == 0.0
-                and cell_f[C_SU, i] == 0.0 and cell_f[C_SP, i] == 0.0)  # (4.4) gives 0
-        # an open vacuum here is narrower than its band (see above)
-        a_node = area(geometry, node_f[N_XM, i])
-        if order == 2 and res.vacuum == 0 and not flat:
-            du_dt, dp_dt = node_time_derivatives(
-                res.row_left, a_node * cell_f[C_SU, i - 1] / cell_f[C_DM, i - 1],
-                a_node * cell_f[C_SP, i - 1] / cell_f[C_DM, i - 1],
-                res.row_right, a_node * cell_f[C_SU, i] / cell_f[C_DM, i],
-                a_node * cell_f[C_SP, i] / cell_f[C_DM, i])
-        if order == 2 and res.vacuum == 0 and geometry != GEOMETRY_PLANAR:
-            g_l, h_l = side_shear(params, row_l, cell_f, i - 1)
-            g_r, h_r = side_shear(params, row_r, cell_f, i)
-            du_src, dp_src = node_sources(geometry, node_f[N_XM, i], res.c_star_left,
-                                          res.v_star_left, res.u_star_left, g_l, h_l,
-                                          res.c_star_right, res.v_star_right,
-                                          res.u_star_right, g_r, h_r)
-            du_dt += du_src
-            dp_dt += dp_src
-        node_f[N_UTM, i] = du_dt
-        node_f[N_UTP, i] = du_dt
-        node_f[N_PT, i] = dp_dt
-        bound = cfl_bound(dt_max, cfl, step_rule, cell_mass(cell_f, node_f, i - 1, geometry),
-                          res.w_left)
-        dt_cfl = min(dt_cfl, cfl_bound(bound, cfl, step_rule,
-                                       cell_mass(cell_f, node_f, i, geometry), res.w_right))
+            mark, bound = solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i,
+                                              order, eps, cfl, step_rule, dt_max,
+                                              GEOMETRY_PLANAR)
+            marked += mark
+            dt_cfl = min(dt_cfl, bound)
+    else:
+        for i in prange(1, node_f.shape[1] - 1):
+            if i < 1:  # never (see emuscl.jit.loop_kernels)
+                continue
+            mark, bound = solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i,
+                                              order, eps, cfl, step_rule, dt_max, geometry)
+            marked += mark
+            dt_cfl = min(dt_cfl, bound)
     if marked == 0:
         return STEP_OK, 0, dt_cfl
     status, n_events = _gather_nodes(node_i, events, diag)
@@ -384,6 +405,67 @@ def _van_leer(raw, back, forward):
     return magnitude if raw > 0.0 else -magnitude
 
 
+@njit(**INLINE)
+def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n, left_open,
+                    right_open, geometry):
+    """:func:`_new_slopes` at cell j of n (``left_open``, ``right_open``: a pressure
+    boundary at that end)."""
+    node_f[N_XM, j] += node_f[N_AVG_U_MINUS, j] * dt
+    node_f[N_XP, j] += node_f[N_AVG_U_PLUS, j] * dt
+    if j == n - 1:
+        node_f[N_XM, n] += node_f[N_AVG_U_MINUS, n] * dt
+        node_f[N_XP, n] += node_f[N_AVG_U_PLUS, n] * dt
+    vac_left = node_i[NI_VAC, j] != 0 or (j == 0 and left_open)
+    vac_right = node_i[NI_VAC, j + 1] != 0 or (j == n - 1 and right_open)
+    if order != 2 and not beside_gas_border_cell(params, cell_i, node_f, j):
+        if cell_f[C_SU, j] != 0.0 or cell_f[C_SP, j] != 0.0 or cell_f[C_SV, j] != 0.0:
+            cell_f[C_SV, j] = 0.0  # beside a gas border cell no longer
+            cell_f[C_SU, j] = 0.0
+            cell_f[C_SP, j] = 0.0
+    elif (j == 0 and not left_open) or (j == n - 1 and not right_open) or (
+            vac_left and vac_right):
+        cell_f[C_SV, j] = 0.0
+        cell_f[C_SU, j] = 0.0
+        cell_f[C_SP, j] = 0.0
+    else:
+        row = cell_i[CI_ROW, j]
+        back = max(j - 1, 0)  # a missing neighbour's difference is replaced below
+        ahead = min(j + 1, n - 1)
+        raw_u = node_f[N_AVG_U_MINUS, j + 1] - node_f[N_AVG_U_PLUS, j]
+        raw_p = node_f[N_AVG_P, j + 1] - node_f[N_AVG_P, j]
+        back_u = cell_f[C_U, j] - cell_f[C_U, back]
+        forward_u = cell_f[C_U, ahead] - cell_f[C_U, j]
+        back_p = cell_f[C_P, j] - cell_f[C_P, back]
+        forward_p = cell_f[C_P, ahead] - cell_f[C_P, j]
+        back_v = cell_f[C_V, j] - cell_f[C_V, back]
+        forward_v = cell_f[C_V, ahead] - cell_f[C_V, j]
+        hg = cell_f[C_HG, j]
+        if hg != 0.0:  # limit the departure from hydrostatic equilibrium
+            raw_p -= 2.0 * hg
+            back_p -= hg + cell_f[C_HG, back]
+            forward_p -= hg + cell_f[C_HG, ahead]
+        if vac_left:
+            back_u, back_p, back_v = forward_u, forward_p, forward_v
+        elif vac_right:
+            forward_u, forward_p, forward_v = back_u, back_p, back_v
+        du = _van_leer(raw_u, back_u, forward_u)
+        dp = _van_leer(raw_p, back_p, forward_p)
+        dv = 0.0
+        if int(params[row, PHASE]) == GAS:
+            raw_v = node_f[N_AVG_V_MINUS, j + 1] - node_f[N_AVG_V_PLUS, j]
+            dv = _van_leer(raw_v, back_v, forward_v)
+        V = cell_f[C_V, j]
+        # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on
+        # the cell's curve): a non-positive du needs no V_v
+        if du > 0.0 or cell_f[C_P, j] < params[row, P_V]:
+            v_v = threshold_volume(params, row, V, cell_f[C_P, j], cell_f[C_TAU, j])
+            du = min(du, V * (1.0 - V / v_v) * cell_mass(cell_f, node_f, j, geometry) / dt)
+        cell_f[C_SV, j] = dv
+        cell_f[C_SU, j] = du
+        cell_f[C_SP, j] = dp
+    cell_faces(params, cell_f, cell_i, faces, j)
+
+
 def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry, bc_kind):
     """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9)
     (order 2; order 1 keeps them zero except beside a gas border cell,
@@ -393,67 +475,25 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geomet
     A cell next to a domain end has zero slopes, except next to a pressure boundary
     (docs/theory.md, "Pressure boundaries"). A cell next to an open vacuum or a pressure
     boundary has no neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
-    other neighbour for both sides (a one-sided limiter), and zero if it has none."""
+    other neighbour for both sides (a one-sided limiter), and zero if it has none.
+
+    The planar loop is a copy of its own (:func:`new_cell_slopes` inlined with the
+    constant ``GEOMETRY_PLANAR``: docs/kernels.md, "Planar loops")."""
     n = cell_f.shape[1]
     left_open = bc_kind[BK_LEFT] == BC_PRESSURE
     right_open = bc_kind[BK_RIGHT] == BC_PRESSURE
-    for j in prange(n):
-        if j < 0:  # never (see emuscl.jit.loop_kernels)
-            continue
-        node_f[N_XM, j] += node_f[N_AVG_U_MINUS, j] * dt
-        node_f[N_XP, j] += node_f[N_AVG_U_PLUS, j] * dt
-        if j == n - 1:
-            node_f[N_XM, n] += node_f[N_AVG_U_MINUS, n] * dt
-            node_f[N_XP, n] += node_f[N_AVG_U_PLUS, n] * dt
-        vac_left = node_i[NI_VAC, j] != 0 or (j == 0 and left_open)
-        vac_right = node_i[NI_VAC, j + 1] != 0 or (j == n - 1 and right_open)
-        if order != 2 and not beside_gas_border_cell(params, cell_i, node_f, j):
-            if cell_f[C_SU, j] != 0.0 or cell_f[C_SP, j] != 0.0 or cell_f[C_SV, j] != 0.0:
-                cell_f[C_SV, j] = 0.0  # beside a gas border cell no longer
-                cell_f[C_SU, j] = 0.0
-                cell_f[C_SP, j] = 0.0
-        elif (j == 0 and not left_open) or (j == n - 1 and not right_open) or (
-                vac_left and vac_right):
-            cell_f[C_SV, j] = 0.0
-            cell_f[C_SU, j] = 0.0
-            cell_f[C_SP, j] = 0.0
-        else:
-            row = cell_i[CI_ROW, j]
-            back = max(j - 1, 0)  # a missing neighbour's difference is replaced below
-            ahead = min(j + 1, n - 1)
-            raw_u = node_f[N_AVG_U_MINUS, j + 1] - node_f[N_AVG_U_PLUS, j]
-            raw_p = node_f[N_AVG_P, j + 1] - node_f[N_AVG_P, j]
-            back_u = cell_f[C_U, j] - cell_f[C_U, back]
-            forward_u = cell_f[C_U, ahead] - cell_f[C_U, j]
-            back_p = cell_f[C_P, j] - cell_f[C_P, back]
-            forward_p = cell_f[C_P, ahead] - cell_f[C_P, j]
-            back_v = cell_f[C_V, j] - cell_f[C_V, back]
-            forward_v = cell_f[C_V, ahead] - cell_f[C_V, j]
-            hg = cell_f[C_HG, j]
-            if hg != 0.0:  # limit the departure from hydrostatic equilibrium
-                raw_p -= 2.0 * hg
-                back_p -= hg + cell_f[C_HG, back]
-                forward_p -= hg + cell_f[C_HG, ahead]
-            if vac_left:
-                back_u, back_p, back_v = forward_u, forward_p, forward_v
-            elif vac_right:
-                forward_u, forward_p, forward_v = back_u, back_p, back_v
-            du = _van_leer(raw_u, back_u, forward_u)
-            dp = _van_leer(raw_p, back_p, forward_p)
-            dv = 0.0
-            if int(params[row, PHASE]) == GAS:
-                raw_v = node_f[N_AVG_V_MINUS, j + 1] - node_f[N_AVG_V_PLUS, j]
-                dv = _van_leer(raw_v, back_v, forward_v)
-            V = cell_f[C_V, j]
-            # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on
-            # the cell's curve): a non-positive du needs no V_v
-            if du > 0.0 or cell_f[C_P, j] < params[row, P_V]:
-                v_v = threshold_volume(params, row, V, cell_f[C_P, j], cell_f[C_TAU, j])
-                du = min(du, V * (1.0 - V / v_v) * cell_mass(cell_f, node_f, j, geometry) / dt)
-            cell_f[C_SV, j] = dv
-            cell_f[C_SU, j] = du
-            cell_f[C_SP, j] = dp
-        cell_faces(params, cell_f, cell_i, faces, j)
+    if geometry == GEOMETRY_PLANAR:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
+                            left_open, right_open, GEOMETRY_PLANAR)
+    else:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
+                            left_open, right_open, geometry)
 
 
 new_slopes, new_slopes_parallel = loop_kernels(_new_slopes)

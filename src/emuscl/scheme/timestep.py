@@ -29,7 +29,7 @@ from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, PHASE
 from .fracture import contact_band
 from .grid import (
-    C_DM, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
+    GEOMETRY_PLANAR, C_DM, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
     N_AVG_V_PLUS, N_CM, N_CP, N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP,
     N_WM, N_WP, N_XM, N_XP, NI_VAC,
 )
@@ -113,37 +113,60 @@ def closing_time(node_f, node_i, i, dt, eps, band):
     return 2.0 * excess / root if root > 0.0 else dt * 0.5
 
 
+@njit(**INLINE)
+def cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt, eps, geometry):
+    """:func:`_violation` at cell j of n (and its left node; the last cell also its right
+    one): (the closing time (5.12), inf if none, 1 if the cell breaks (5.11) or its
+    energy else 0)."""
+    average_node(node_f, node_i, j, dt)
+    band = contact_band(params, cell_f, cell_i, node_i, j, eps)
+    shorter = closing_time(node_f, node_i, j, dt, eps, band)
+    if j == n - 1:
+        average_node(node_f, node_i, n, dt)
+        shorter = min(shorter, closing_time(node_f, node_i, n, dt, eps, eps))
+    # node j + 1 may be averaged by another thread: recompute, do not read, its averages
+    u_left = half_step_average(node_f[N_USP, j], node_f[N_UTP, j], dt)
+    u_right = half_step_average(node_f[N_USM, j + 1], node_f[N_UTM, j + 1], dt)
+    p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
+    p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
+    row = cell_i[CI_ROW, j]
+    V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
+                                       u_right, p_left, p_right)
+    if not V_new > 0.0:
+        return shorter, 1
+    if int(params[row, PHASE]) == GAS:
+        isentropic = is_free_gas_border(params, cell_i[CI_ROW, j], p_left, p_right)
+        if not isentropic and not E_new - 0.5 * u_new * u_new > 0.0:
+            return shorter, 1
+    return shorter, 0
+
+
 def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps, geometry):
     """0 if dt is admissible; otherwise a shorter candidate step (> 0) or -1 to halve.
     Stores every node's time averages at dt (:func:`average_node`).
 
-    Both reductions (a count and a minimum) are exact in any order."""
+    Both reductions (a count and a minimum) are exact in any order. The planar loop is a
+    copy of its own (:func:`cell_violation` inlined with the constant ``GEOMETRY_PLANAR``:
+    docs/kernels.md, "Planar loops")."""
     shorter = dt
     bad = 0
     n = cell_f.shape[1]
-    for j in prange(n):
-        if j < 0:  # never (see emuscl.jit.loop_kernels)
-            continue
-        average_node(node_f, node_i, j, dt)
-        band = contact_band(params, cell_f, cell_i, node_i, j, eps)
-        shorter = min(shorter, closing_time(node_f, node_i, j, dt, eps, band))
-        if j == n - 1:
-            average_node(node_f, node_i, n, dt)
-            shorter = min(shorter, closing_time(node_f, node_i, n, dt, eps, eps))
-        # node j + 1 may be averaged by another thread: recompute, do not read, its averages
-        u_left = half_step_average(node_f[N_USP, j], node_f[N_UTP, j], dt)
-        u_right = half_step_average(node_f[N_USM, j + 1], node_f[N_UTM, j + 1], dt)
-        p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
-        p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
-        row = cell_i[CI_ROW, j]
-        V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
-                                           u_right, p_left, p_right)
-        if not V_new > 0.0:
-            bad += 1
-        elif int(params[row, PHASE]) == GAS:
-            isentropic = is_free_gas_border(params, cell_i[CI_ROW, j], p_left, p_right)
-            if not isentropic and not E_new - 0.5 * u_new * u_new > 0.0:
-                bad += 1
+    if geometry == GEOMETRY_PLANAR:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            closing, broken = cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt,
+                                             eps, GEOMETRY_PLANAR)
+            shorter = min(shorter, closing)
+            bad += broken
+    else:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            closing, broken = cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt,
+                                             eps, geometry)
+            shorter = min(shorter, closing)
+            bad += broken
     if bad > 0:
         return -1.0
     if shorter < dt:
