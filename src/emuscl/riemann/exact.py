@@ -267,23 +267,39 @@ def solve_node(params, row_l, V_l, u_l, P_l, tau_l, row_r, V_r, u_r, P_r, tau_r,
     gives P* = P with no waves here, inlined into the caller; every other problem goes
     to :func:`_solve_pair`.
     """
-    if (row_l >= 0 and row_l == row_r and V_l == V_r and u_l == u_r and P_l == P_r
-            and P_l > p_v and state_is_valid(params, row_l, V_l, u_l, P_l, tau_l)):
-        if is_mie_gruneisen(params, row_l):
-            if tau_l == tau_r:
-                c_s = mg_sound_speed(params, row_l, V_l, P_l, tau_l)
-                row = acoustic_row(c_s)
-                return NodeSolution(OK, 0, P_l, u_l, u_l, V_l, V_l, c_s, c_s, c_s, c_s,
-                                    NO_WAVE, NO_WAVE, 0, row, row)
-            return _solve_pair(params, row_l, V_l, u_l, P_l, tau_l, row_r, V_r, u_r, P_r,
-                               tau_r, p_v, p_guess)
-        side = side_state(params, row_l, V_l, P_l, tau_l)
-        v_star, c_star, kind, w, b, c, d = side_waves(side, P_l)
-        row = acoustic_row(side[S_C])
-        return NodeSolution(OK, 0, P_l, u_l, u_l, v_star, v_star, c_star, c_star, side[S_C],
-                            side[S_C], kind, kind, 0, row, row)
+    if is_quiet_node(params, row_l, V_l, u_l, P_l, tau_l, row_r, V_r, u_r, P_r, tau_r, p_v):
+        return quiet_solution(params, row_l, V_l, u_l, P_l, tau_l)
     return _solve_pair(params, row_l, V_l, u_l, P_l, tau_l, row_r, V_r, u_r, P_r, tau_r, p_v,
                        p_guess)
+
+
+@njit(**INLINE)
+def is_quiet_node(params, row_l, V_l, u_l, P_l, tau_l, row_r, V_r, u_r, P_r, tau_r, p_v):
+    """True for the quiet case of :func:`solve_node`: the same valid state on both sides
+    above p_v (an MGR side's shear too)."""
+    if not (row_l >= 0 and row_l == row_r and V_l == V_r and u_l == u_r and P_l == P_r
+            and P_l > p_v and state_is_valid(params, row_l, V_l, u_l, P_l, tau_l)):
+        return False
+    return tau_l == tau_r or not is_mie_gruneisen(params, row_l)
+
+
+@njit(**INLINE)
+def quiet_solution(params, row, V, u, P, tau):
+    """The :class:`NodeSolution` of a quiet node (:func:`is_quiet_node`): P* = P, no
+    waves, each side's row of (4.4) the characteristic relation at its sound speed.
+
+    A caller that handles this case apart from :func:`_solve_pair` (the scheme's node
+    loop) gets the solution's constants folded into its own code."""
+    if is_mie_gruneisen(params, row):
+        c_s = mg_sound_speed(params, row, V, P, tau)
+        grp_row = acoustic_row(c_s)
+        return NodeSolution(OK, 0, P, u, u, V, V, c_s, c_s, c_s, c_s, NO_WAVE, NO_WAVE, 0,
+                            grp_row, grp_row)
+    side = side_state(params, row, V, P, tau)
+    v_star, c_star, kind, w, b, c, d = side_waves(side, P)
+    grp_row = acoustic_row(side[S_C])
+    return NodeSolution(OK, 0, P, u, u, v_star, v_star, c_star, c_star, side[S_C], side[S_C],
+                        kind, kind, 0, grp_row, grp_row)
 
 
 @njit(**JIT)

@@ -37,7 +37,9 @@ from ..eos import (
 from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
 from ..mie_gruneisen import is_mie_gruneisen
-from ..riemann.exact import MATERIAL_LEFT, MATERIAL_RIGHT, OK, solve_node
+from ..riemann.exact import (
+    MATERIAL_LEFT, MATERIAL_RIGHT, OK, is_quiet_node, quiet_solution, solve_node,
+)
 from ..riemann.grp import border_velocity_derivative, node_time_derivatives
 from .boundary import free_surface, solve_boundary
 from .events import record_event
@@ -168,7 +170,6 @@ def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order,
                         step_rule, dt_max, geometry):
     """:func:`_solve_interior_nodes` at node i: returns (1 if the node set NI_STATUS or
     NI_EVENT else 0, the step bound (5.10) of its two slab ends, at most ``dt_max``)."""
-    marked = 0
     row_l = cell_i[CI_ROW, i - 1]
     row_r = cell_i[CI_ROW, i]
     vl = faces[F_VR, i - 1]
@@ -226,11 +227,30 @@ def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order,
         bound = cfl_bound(dt_max, cfl, step_rule, cell_mass(cell_f, node_f, i - 1, geometry),
                           w_l)
         return 0, cfl_bound(bound, cfl, step_rule, cell_mass(cell_f, node_f, i, geometry), w_r)
+    if is_quiet_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v):
+        # its own copy of the rest, with the quiet solution's constants folded in
+        return store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps,
+                                   cfl, step_rule, dt_max, geometry, band, gap,
+                                   quiet_solution(params, row_l, vl, ul, pl, tl))
     res = solve_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v,
                      node_f[N_PGUESS, i])
     if res.status != OK:
         node_i[NI_STATUS, i] = res.status
         return 1, dt_max
+    return store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps, cfl,
+                               step_rule, dt_max, geometry, band, gap, res)
+
+
+@njit(**INLINE)
+def store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps, cfl,
+                        step_rule, dt_max, geometry, band, gap, res):
+    """The rest of :func:`solve_interior_node` once node i's Riemann problem is solved
+    (``res``, a :class:`emuscl.riemann.exact.NodeSolution` with status OK): the star
+    values, a vacuum that opens or closes, the GRP time derivatives (4.4)-(4.7) and the
+    step bound (5.10). Returns as :func:`solve_interior_node`."""
+    marked = 0
+    row_l = cell_i[CI_ROW, i - 1]
+    row_r = cell_i[CI_ROW, i]
     node_f[N_USM, i] = res.u_star_left
     node_f[N_USP, i] = res.u_star_right
     node_f[N_PS, i] = res.p_star
