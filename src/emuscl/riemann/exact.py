@@ -196,21 +196,21 @@ def _mg_star_at(side, P, memo):
 
 
 @njit(**INLINE)
-def _first_memo(side, P):
+def _first_memo(side, P, mg):
     """The memo (:data:`NO_MEMO`) of a side before its first evaluation at P: for an MGR
     side released there, with its plastic isentrope's state at the reference volume
     (:func:`mg_reference`), which later releases start from or integrate on from."""
-    if side[S_PHASE] == MG_SIDE and P < side[S_P]:
+    if mg and side[S_PHASE] == MG_SIDE and P < side[S_P]:
         return NO_MEMO[0], NO_MEMO[1], mg_reference(side)
     return NO_MEMO
 
 
 @njit(**INLINE)
-def _curve_at(side, P, memo):
+def _curve_at(side, P, memo, mg):
     """(f, df/dP, memo) of a side at P (:func:`wave_curve`); an MGR side's evaluation
     starts from the memo of its last and becomes the new memo, the paper's sides leave it
-    alone."""
-    if side[S_PHASE] == MG_SIDE:
+    alone. ``mg`` False (no MGR side in the problem) skips the test."""
+    if mg and side[S_PHASE] == MG_SIDE:
         memo = _mg_star_at(side, P, memo)
         return memo[1][0], memo[1][1], memo
     f, df = wave_curve(side, P)
@@ -218,28 +218,28 @@ def _curve_at(side, P, memo):
 
 
 @njit(**INLINE)
-def _waves_at(side, P, memo):
+def _waves_at(side, P, memo, mg):
     """:func:`side_waves` of a side at P, an MGR side's from its memo (:func:`_curve_at`)."""
-    if side[S_PHASE] == MG_SIDE:
+    if mg and side[S_PHASE] == MG_SIDE:
         r = _mg_star_at(side, P, memo)[1]
         return r[2], r[3], r[4], r[5], r[6], r[7], r[8]
     return side_waves(side, P)
 
 
 @njit(**INLINE)
-def _residual(side_l, side_r, du, P, memo_l, memo_r):
+def _residual(side_l, side_r, du, P, memo_l, memo_r, mg):
     """(F, F', f_l, f_r, f_l', f_r', memo_l, memo_r) of (3.18) at P (the memos of
     :func:`_curve_at`); inlined in the Newton loop."""
-    fl, dfl, memo_l = _curve_at(side_l, P, memo_l)
-    fr, dfr, memo_r = _curve_at(side_r, P, memo_r)
+    fl, dfl, memo_l = _curve_at(side_l, P, memo_l, mg)
+    fr, dfr, memo_r = _curve_at(side_r, P, memo_r, mg)
     return fl + fr + du, dfl + dfr, fl, fr, dfl, dfr, memo_l, memo_r
 
 
 @njit(**JIT)
-def _residual_call(side_l, side_r, du, P, memo_l, memo_r):
+def _residual_call(side_l, side_r, du, P, memo_l, memo_r, mg):
     """:func:`_residual` as a call, for the rarely taken evaluations (the vacuum test
     F(p_v), the final state after a bracket stop): one inlined copy is enough."""
-    return _residual(side_l, side_r, du, P, memo_l, memo_r)
+    return _residual(side_l, side_r, du, P, memo_l, memo_r, mg)
 
 
 @njit(**INLINE)
@@ -331,19 +331,33 @@ def _solve_pair(params, row_l, V_l, u_l, P_l, tau_l, row_r, V_r, u_r, P_r, tau_r
         return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations,
                               NO_MEMO, NO_MEMO)
 
+    if side_l[S_PHASE] == MG_SIDE or side_r[S_PHASE] == MG_SIDE:
+        return _solve_sides(side_l, side_r, u_l, u_r, P_l, P_r, p_v, p_guess, True)
+    # the paper's sides: a copy without the MGR memos (constant, folded away)
+    return _solve_sides(side_l, side_r, u_l, u_r, P_l, P_r, p_v, p_guess, False)
+
+
+@njit(**INLINE)
+def _solve_sides(side_l, side_r, u_l, u_r, P_l, P_r, p_v, p_guess, mg):
+    """:func:`_solve_pair` between two material sides: the first iterate
+    (:func:`_start_pressure`), the root with its vacuum test (:func:`_find_root`) and the
+    star state (:func:`_star_solution`). ``mg`` False when neither side is an MGR side:
+    the memos (:func:`_curve_at`), which only an MGR side reads, then stay
+    :data:`NO_MEMO`, and the compiler drops them from the Newton loop."""
     du = u_r - u_l
     scale = max(abs(P_l), abs(P_r), abs(p_v), 1.0)
     P = _start_pressure(P_l, P_r, side_l[S_C], side_r[S_C], du, p_v, p_guess, scale)
     outcome, P, fl, fr, iterations, memo_l, memo_r = _find_root(side_l, side_r, u_l, u_r, du,
-                                                                p_v, P, scale)
+                                                                p_v, P, scale, mg)
     if outcome == ROOT_VACUUM:
-        return _vacuum_result(side_l, u_l, side_r, u_r, has_left, has_right, iterations,
-                              memo_l, memo_r)
+        return _vacuum_result(side_l, u_l, side_r, u_r, True, True, iterations, memo_l,
+                              memo_r)
     if outcome == ROOT_INVALID:
         return _failure(INVALID_STATE, iterations)
     if outcome == ROOT_NOT_CONVERGED:
         return _failure(NOT_CONVERGED, iterations)
-    return _star_solution(side_l, side_r, u_l, u_r, P, fl, fr, iterations, memo_l, memo_r)
+    return _star_solution(side_l, side_r, u_l, u_r, P, fl, fr, iterations, memo_l, memo_r,
+                          mg)
 
 
 @njit(**INLINE)
@@ -363,17 +377,18 @@ def _start_pressure(P_l, P_r, c_l, c_r, du, p_v, p_guess, scale):
 
 
 @njit(**INLINE)
-def _vacuum_test(side_l, side_r, du, p_v, memo_l, memo_r):
+def _vacuum_test(side_l, side_r, du, p_v, memo_l, memo_r, mg):
     """F(p_v) of (3.18): a vacuum opens iff it is >= 0 (3.2); nan outside an EOS. With the
     sides' memos at p_v (:func:`_curve_at`)."""
-    r = _residual_call(side_l, side_r, du, p_v, memo_l, memo_r)
+    r = _residual_call(side_l, side_r, du, p_v, memo_l, memo_r, mg)
     return r[0], r[6], r[7]
 
 
 @njit(**INLINE)
-def _with_ref(memo, other):
-    """The memo with the reference-volume state of ``other`` if it has none."""
-    if math.isfinite(memo[2][3]):
+def _with_ref(memo, other, mg):
+    """The memo with the reference-volume state of ``other`` if it has none (``mg``
+    False: the memo, which only an MGR side reads)."""
+    if not mg or math.isfinite(memo[2][3]):
         return memo
     return memo[0], memo[1], other[2]
 
@@ -444,7 +459,7 @@ ROOT_FOUND, ROOT_VACUUM, ROOT_INVALID, ROOT_NOT_CONVERGED = range(4)
 
 
 @njit(**INLINE)
-def _find_root(side_l, side_r, u_l, u_r, du, p_v, P, scale):
+def _find_root(side_l, side_r, u_l, u_r, du, p_v, P, scale, mg):
     """The root of F (3.18) above p_v from the first iterate P: Newton's method in a
     bracket [lo, hi] (see the module docstring). Returns (outcome, P*, f_l(P*), f_r(P*),
     iterations, memo_l, memo_r) with the memos of the sides' last evaluations
@@ -465,11 +480,11 @@ def _find_root(side_l, side_r, u_l, u_r, du, p_v, P, scale):
     dF_prev = math.nan
     fl = math.nan
     fr = math.nan
-    memo_l = _first_memo(side_l, P)
-    memo_r = _first_memo(side_r, P)
+    memo_l = _first_memo(side_l, P, mg)
+    memo_r = _first_memo(side_r, P, mg)
     for iterations in range(1, MAX_ITERATIONS + 1):
         F, dF, fl, fr, dfl, dfr, memo_l, memo_r = _residual(side_l, side_r, du, P, memo_l,
-                                                            memo_r)
+                                                            memo_r, mg)
         if not math.isfinite(F):
             hi = P
             P = 0.5 * (lo + P)
@@ -504,7 +519,7 @@ def _find_root(side_l, side_r, u_l, u_r, du, p_v, P, scale):
             done = True
         if done:
             if not lo_known:  # ... unless F(p_v) >= 0 (then F > 0 here is rounding)
-                f_lo, test_l, test_r = _vacuum_test(side_l, side_r, du, p_v, memo_l, memo_r)
+                f_lo, test_l, test_r = _vacuum_test(side_l, side_r, du, p_v, memo_l, memo_r, mg)
                 if not math.isfinite(f_lo):
                     return ROOT_INVALID, P, fl, fr, iterations, memo_l, memo_r
                 if f_lo >= 0.0:
@@ -515,13 +530,13 @@ def _find_root(side_l, side_r, u_l, u_r, du, p_v, P, scale):
         P_prev = P
         dF_prev = dF
         if not (lo < P_new < hi) and not lo_known:
-            f_lo, test_l, test_r = _vacuum_test(side_l, side_r, du, p_v, memo_l, memo_r)
+            f_lo, test_l, test_r = _vacuum_test(side_l, side_r, du, p_v, memo_l, memo_r, mg)
             if not math.isfinite(f_lo):
                 return ROOT_INVALID, P, fl, fr, iterations, memo_l, memo_r
             if f_lo >= 0.0:
                 return ROOT_VACUUM, P, fl, fr, iterations, test_l, test_r
-            memo_l = _with_ref(memo_l, test_l)
-            memo_r = _with_ref(memo_r, test_r)
+            memo_l = _with_ref(memo_l, test_l, mg)
+            memo_r = _with_ref(memo_r, test_r, mg)
             lo_known = True
             f_at_lo = f_lo
         if not (lo < P_new < hi):
@@ -546,19 +561,19 @@ def _find_root(side_l, side_r, u_l, u_r, du, p_v, P, scale):
         return ROOT_NOT_CONVERGED, P, fl, fr, iterations, memo_l, memo_r
     if not evaluated:
         F, dF, fl, fr, dfl, dfr, memo_l, memo_r = _residual_call(side_l, side_r, du, P,
-                                                                 memo_l, memo_r)
+                                                                 memo_l, memo_r, mg)
     return ROOT_FOUND, P, fl, fr, iterations, memo_l, memo_r
 
 
 @njit(**INLINE)
-def _star_solution(side_l, side_r, u_l, u_r, P, fl, fr, iterations, memo_l, memo_r):
+def _star_solution(side_l, side_r, u_l, u_r, P, fl, fr, iterations, memo_l, memo_r, mg):
     """The :class:`NodeSolution` at the root P of (3.18), f_l(P) and f_r(P) known: u*
     (3.19), the star states and the waves (an MGR side's from the memo of its last
     evaluation, :func:`_curve_at`); a side without a wave reports its sound speed as its
     leading speed."""
     u_star = 0.5 * ((u_l - fl) + (u_r + fr))
-    v_left, c_left, kind_left, w_left, b_left, c, d = _waves_at(side_l, P, memo_l)
-    v_right, c_right, kind_right, w_right, b_right, c, d = _waves_at(side_r, P, memo_r)
+    v_left, c_left, kind_left, w_left, b_left, c, d = _waves_at(side_l, P, memo_l, mg)
+    v_right, c_right, kind_right, w_right, b_right, c, d = _waves_at(side_r, P, memo_r, mg)
     if kind_left == NO_WAVE:
         w_left = side_l[S_C]
     if kind_right == NO_WAVE:

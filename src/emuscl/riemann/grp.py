@@ -141,14 +141,15 @@ def fluid_rarefaction_row(c_side, c_star, w_chord):
     return 1.0, a2, ratio * c_side, ratio
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def side_row(side, kind, P_star, v_star, c_star, w_lead, w_trail, f):
     """The row (a_1, a_2, b_1, b_2) of (4.4a) for one side.
 
     ``side`` is the side summary (:func:`emuscl.riemann.wavecurves.side_state`), ``kind``
     the wave pattern and (V*, C*, speed_a, speed_b) what
     :func:`~emuscl.riemann.wavecurves.side_waves` returns at ``P_star``, and ``f`` the
-    wave curve f(P*) (its u-jump)."""
+    wave curve f(P*) (its u-jump). Inlined: a call would copy the side's tuple, which
+    costs more than the row (an MGR shock's row, :func:`mg_shock_row`, stays a call)."""
     c_side = side[S_C]
     if kind == NO_WAVE:
         return acoustic_row(c_side)
