@@ -3,9 +3,9 @@
     python benchmarks/bench_plots.py [RUN.nc DECK.toml] [--quick] [--write]
 
 Without arguments it runs the flagship deck (``examples/explosion_steel_water_gas.toml``;
-``--quick``: Riemann problem (I)) into a temporary directory, draws its standard plots
-once to warm up (fonts, caches), then again, and prints the wall and CPU seconds per
-figure (imports and the run excluded) with the machine's load; ``--write`` also writes
+``--quick``: Riemann problem (I), each figure drawn once) into a temporary directory,
+draws its standard plots once to warm up (fonts, caches), then again, and prints the
+wall and CPU seconds per figure (imports and the run excluded) with the machine's load; ``--write`` also writes
 ``benchmarks/results/plots.md``, the "Plots" section of docs/performance.md
 (``benchmarks/bench_scheme.py``).
 """
@@ -50,7 +50,8 @@ def main() -> None:
         if not args.run:
             Simulation(problem).run(run, progress=False)
         with open_run(run) as ds:
-            run_plots(ds, problem, Path(tmp) / "warm")
+            if not args.quick:  # the smoke test draws each figure once
+                run_plots(ds, problem, Path(tmp) / "warm")
             cpu, wall = time.process_time(), time.perf_counter()
             files = run_plots(ds, problem, Path(tmp) / "timed")
             cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
