@@ -6,8 +6,8 @@ Without arguments it runs the flagship deck (``examples/explosion_steel_water_ga
 ``--quick``: Riemann problem (I), each figure drawn once) into a temporary directory,
 draws its standard plots once to warm up (fonts, caches), then again, and prints the
 wall and CPU seconds per figure (imports and the run excluded) with the machine's load;
-``--write`` also writes ``benchmarks/results/plots.md``, the "Plots" section of docs/performance.md
-(``benchmarks/bench_scheme.py``).
+``--write`` also writes ``benchmarks/results/plots.md``, the "Plots" section of
+docs/performance.md (``benchmarks/bench_scheme.py``).
 """
 
 from __future__ import annotations
