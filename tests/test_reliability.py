@@ -12,6 +12,7 @@ import time
 import warnings
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -21,6 +22,7 @@ from emuscl import materials as mats
 from emuscl.deck import load_deck, parse_deck
 from emuscl.errors import InputError, NumericalFailure
 from emuscl.output import open_run
+from emuscl.output.reader import intact_lengths
 from emuscl.riemann.exact import OK, solve_node
 from emuscl.riemann.wavecurves import side_state, wave_curve
 from emuscl.simulation import CheckpointSchedule, Simulation
@@ -66,18 +68,24 @@ def test_resume_without_checkpoint_is_an_input_error(tmp_path):
         CheckpointSchedule.parse("often")
 
 
+def _rows_written(path: Path, dim: str) -> int:
+    """Rows along ``dim`` present in every member of a run file another process writes
+    (0 while it cannot be read): a poll through h5py costs milliseconds where
+    :func:`open_run` costs a fifth of a second, which the run would wait for."""
+    try:
+        with h5py.File(path, "r", locking=False) as h5:
+            return intact_lengths(h5).get(dim, (0, 0))[1]
+    except Exception:
+        return 0
+
+
 def _wait_for_steps(path: Path, proc, minimum: int, timeout: float = 120.0):
     start = time.time()
     while time.time() - start < timeout:
         if proc.poll() is not None:
             return False
-        if path.exists():
-            try:
-                with open_run(path) as ds:
-                    if ds.sizes.get("t_step", 0) >= minimum:
-                        return True
-            except Exception:
-                pass
+        if path.exists() and _rows_written(path, "t_step") >= minimum:
+            return True
         time.sleep(0.2)
     return False
 
@@ -90,7 +98,6 @@ def _long_deck(tmp_path) -> Path:
 
 def test_sigint_stops_with_exit_130_and_resume_is_bitwise(tmp_path):
     deck = _long_deck(tmp_path)
-    Simulation(load_deck(deck)).run(tmp_path / "full.nc")
     out = tmp_path / "run.nc"
     proc = _emuscl("run", deck, "-o", out, "--quiet", "--checkpoint-every", "500")
     assert _wait_for_steps(out, proc, 1500), proc.communicate()
@@ -101,6 +108,7 @@ def test_sigint_stops_with_exit_130_and_resume_is_bitwise(tmp_path):
     with open_run(out) as ds:
         assert ds.sizes["time"] >= 2  # t = 0 and the frame written at the interruption
     proc = _emuscl("run", deck, "-o", out, "--quiet", "--checkpoint-every", "500", "--resume")
+    Simulation(load_deck(deck)).run(tmp_path / "full.nc")  # on the other core meanwhile
     stdout, stderr = proc.communicate(timeout=300)
     assert proc.returncode == 0, stderr
     with open_run(tmp_path / "full.nc") as a, open_run(out) as b:
@@ -118,11 +126,7 @@ def test_sigkill_leaves_flushed_frames_readable(tmp_path):
     start = time.time()
     frames = 0
     while time.time() - start < 120 and proc.poll() is None:
-        try:
-            with open_run(out) as ds:
-                frames = ds.sizes["time"]
-        except Exception:
-            frames = 0
+        frames = _rows_written(out, "time") if out.exists() else 0
         if frames >= 4:
             break
         time.sleep(0.1)
