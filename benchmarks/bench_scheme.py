@@ -518,11 +518,11 @@ def main(argv=None):
     if unknown:
         parser.error(f"--sections: unknown {', '.join(sorted(unknown))}")
     if args.quick:
-        rows = throughput_table([100], 1, 50)
-        floor = solver_floor(100, 1)
-        par = parallel(400, 1, 5)
-        grow = growth([100, 200], 1)
-        mgr = mie_gruneisen_rate(200, 1, 10)
+        rows = throughput_table([200], 1, 50)
+        floor = solver_floor(200, 1)
+        par = parallel(2000, 1, 10)
+        grow = growth([200, 400], 1)
+        mgr = mie_gruneisen_rate(600, 1, 20)
         for row in rows:
             print(row)
         print(floor, par, grow, mgr)
