@@ -79,7 +79,9 @@ def run_case(deck_text: str, files: dict | str | os.PathLike, overrides: dict,
             sim = Simulation(problem)
             wall = time.perf_counter()
             max_wall = None if timeout is None else max(0.0, start + timeout - wall)
-            ds = sim.run(output, progress=False, max_wall=max_wall)
+            # without keep_run the run file is read once and dropped: Simulation's temporary
+            # file, loaded into memory, skips the canonical rewrite a kept file gets
+            ds = sim.run(output if keep_run else None, progress=False, max_wall=max_wall)
             run_time = time.perf_counter() - wall
             if sim.t < problem.t_end:
                 ds.close()
