@@ -48,6 +48,20 @@ RETRIES = 2
 #: default serves it on every interface).
 LOOPBACK_DASHBOARD = "127.0.0.1:0"
 
+#: Dask settings of the embedded cluster besides :data:`RETRIES`: its periodic
+#: housekeeping made slower, which on an idle cluster costs about 50 ms of CPU per second
+#: in each worker and as much in this process (the scheduler and the nannies) -- CPU taken
+#: from the cases on a machine with few cores. The workers' statistical profiler (the
+#: dashboard's "Profile" page) is off, the event-loop health check runs every second
+#: instead of every 20 ms, and the system monitor (the dashboard's CPU and memory plots)
+#: every 5 s instead of 0.5 s. The nannies' memory monitor, which restarts a worker over
+#: its memory limit, keeps Dask's interval.
+EMBEDDED_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
+
 #: The address schemes of Dask's encrypted, authenticated connections.
 TLS_PROTOCOLS = ("tls", "wss")
 
@@ -59,7 +73,8 @@ def local_client(workers: int | None = None, **cluster_options):
     One worker process per core by default (``workers``), one thread each, nannies that
     restart killed workers, the dashboard on a free port (no fixed 8787: several
     clusters may run at once) of the loopback interface, as the scheduler and the workers
-    (docs/security.md); its scheduler allows each task :data:`RETRIES` worker deaths.
+    (docs/security.md); its scheduler allows each task :data:`RETRIES` worker deaths, and
+    its housekeeping runs less often (:data:`EMBEDDED_CLUSTER_CONFIG`).
     ``cluster_options`` go to ``LocalCluster``.
     """
     import logging
@@ -71,10 +86,13 @@ def local_client(workers: int | None = None, **cluster_options):
     options = dict(n_workers=n, threads_per_worker=1, processes=True,
                    dashboard_address=LOOPBACK_DASHBOARD, silence_logs=logging.ERROR)
     options.update(cluster_options)
-    with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES}):
+    settings = {"distributed.scheduler.allowed-failures": RETRIES, **EMBEDDED_CLUSTER_CONFIG}
+    with dask.config.set(settings):  # read as the scheduler, nannies and workers start
         cluster = LocalCluster(**options)
     try:
-        with Client(cluster) as client:
+        with dask.config.set(settings):
+            client = Client(cluster)
+        with client:
             yield client
     finally:
         cluster.close()
