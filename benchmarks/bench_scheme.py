@@ -435,10 +435,13 @@ def targets_lines(data: dict, blocks: dict) -> list[str]:
         caveat = " (under load: not a fair measurement)" if loaded else ""
         rows.append((f"sweep of {r['cases']} flyer-plate cases: 2 workers / 1 worker, cases/s",
                      ">= 1.7", f"{r['ratio']:.2f}", _met(r["ratio"], ">= 1.7") + caveat, where))
+        cpu = r.get("cpu_overhead")
         rows.append(("Dask overhead per case against a plain loop (ms)", "< 20",
                      f"{1e3 * r['overhead']:+.1f} ({1e3 * r['outside_tasks']:.1f} outside the "
-                     "tasks)", ("n/a (negative)" if r["overhead"] < 0 else
-                                _met(1e3 * r["overhead"], "< 20")) + caveat, where))
+                     "tasks" + ("" if cpu is None else f"; CPU time {1e3 * cpu:+.1f}") + ")",
+                     ("n/a (negative)" if r["overhead"] < 0 else
+                      _met(1e3 * r["overhead"], "< 20")) + caveat
+                     + ("" if cpu is None else f" (CPU: {_met(1e3 * cpu, '< 20')})"), where))
     par = data.get("parallel")
     par_block = _block(blocks, SECTIONS["parallel"])
     par_load = par.get("load") if par else (

@@ -5,20 +5,29 @@ examples/sweep_flyer_plate_deck.toml, its metrics, zip mode) with ``--cases`` pl
 thicknesses (default 10: 10 mm to 28 mm in steps of 2 mm, the plate's cells with them,
 0.25 mm cells as in the example). Measured through :func:`emuscl.sweep.run_sweep` (the
 code path of ``emuscl sweep``) on embedded LocalClusters (:func:`emuscl.sweep.local_client`)
-against a plain loop of :func:`emuscl.sweep.run_case` in this process:
+against a plain loop of :func:`emuscl.sweep.run_case` in this process that also does
+run_sweep's bookkeeping (a manifest line per case, ``sweep.nc`` at the end), so that only
+Dask differs:
 
 * cases per second of the loop, of 1 worker and of 2 workers, and the ratio of 2 workers
   to 1 (issue 18's target: at least 1.7);
 * the Dask overhead per case: (1 worker's wall time - the loop's) / cases (target: under
   20 ms), and the part of it outside the tasks ((1 worker's wall time - the sum of the
   tasks' own ``task_time``) / cases: submission, scheduling, transfers, the manifest and
-  the results file).
+  the results file);
+* the same overhead in CPU time, which other jobs on the machine disturb far less than
+  the wall times: (this process's CPU time -- the client, the embedded scheduler and
+  nanny, the bookkeeping -- + the worker's - the loop's) / cases, the median of the
+  rounds; with its parts (this process, the worker outside the tasks, the tasks' own CPU
+  time ``task_cpu`` in the worker and in the loop).
 
-Cluster start-up and Numba's cache loading are outside the timings: both clusters are
-started first and every worker runs one case. The loop, 1 worker and 2 workers are then
-timed in turn, ``--repeat`` rounds (default 3), each sweep into a fresh output directory;
-the best of each is kept. On a machine shared with other jobs the 2-worker ratio needs
-both cores free: the load average is printed and written with the results.
+Cluster start-up and Numba's cache loading are outside the timings: each cluster is
+started and every worker runs one case before its sweep is timed, and it is closed
+after it (an idle cluster's housekeeping would count in the next measurement's CPU
+time). The loop, 1 worker and 2 workers are timed in turn, ``--repeat`` rounds (default
+3), each sweep into a fresh output directory; the best wall time of each is kept. On a
+machine shared with other jobs the 2-worker ratio needs both cores free: the load
+average is printed and written with the results.
 
     python benchmarks/sweep_scaling.py            # 10 cases, best of 3
     python benchmarks/sweep_scaling.py --quick    # 2 cases, once, nothing written (smoke)
@@ -35,6 +44,8 @@ import datetime
 import json
 import os
 import platform
+import resource
+import statistics
 import sys
 import tempfile
 import time
@@ -80,32 +91,69 @@ def _check(result: dict) -> None:
         raise SystemExit(f"sweep_scaling: a case failed: {result['error']}")
 
 
-def time_loop(sweep) -> float:
-    """Wall time of the cases one after another in this process."""
+def time_loop(sweep, scratch: Path) -> dict:
+    """The cases one after another in this process, with run_sweep's own bookkeeping
+    (each case's manifest line, ``sweep.nc`` at the end) so that only Dask differs:
+    wall time, this thread's CPU time, and the sums of the tasks' ``task_time`` and
+    ``task_cpu``."""
+    from emuscl import sweep as sw
+    from emuscl.sweep.executor import case_record
+
+    out = Path(tempfile.mkdtemp(dir=scratch, prefix="loop-"))
+    manifest = sw.Manifest(out / "manifest.jsonl")
+    records, results = {}, []
+    start, start_cpu = time.perf_counter(), time.thread_time()
+    try:
+        for case in sweep.cases:
+            result = sw.run_case(sweep.deck_text, sweep.files, case.overrides,
+                                 sweep.metric_names, source=sweep.deck_source)
+            _check(result)
+            results.append(result)
+            records[case.index] = case_record(case, result, sweep.metric_names)
+            manifest.append(records[case.index])
+    finally:
+        manifest.close()
+    sw.write_results(sw.results_dataset(sweep, records), out / "sweep.nc")
+    return {"wall": time.perf_counter() - start, "cpu": time.thread_time() - start_cpu,
+            **_task_sums(results)}
+
+
+def _task_sums(results: list[dict]) -> dict:
+    return {"task_time": sum(r["task_time"] for r in results),
+            "task_cpu": sum(r["task_cpu"] for r in results)}
+
+
+def _process_cpu() -> float:
+    """This process's CPU time, all threads (s)."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _workers_cpu(client) -> float:
+    """The CPU time of the client's worker processes, summed (s)."""
+    return sum(client.run(_process_cpu).values())
+
+
+def time_dask(client, sweep, scratch: Path) -> dict:
+    """One sweep through run_sweep: its wall time, the CPU time of this process (the
+    client, the embedded scheduler and nannies, the manifest and ``sweep.nc``) and of the
+    workers, and the sums of the tasks' own times."""
     from emuscl import sweep as sw
 
-    start = time.perf_counter()
-    for case in sweep.cases:
-        _check(sw.run_case(sweep.deck_text, sweep.files, case.overrides, sweep.metric_names,
-                           source=sweep.deck_source))
-    return time.perf_counter() - start
-
-
-def time_dask(client, sweep, scratch: Path) -> tuple[float, float]:
-    """(wall time of the sweep through run_sweep, the sum of the tasks' own times)."""
-    from emuscl import sweep as sw
-
-    inside = []
+    results = []
     out = Path(tempfile.mkdtemp(dir=scratch, prefix="out-"))
-    start = time.perf_counter()
+    workers_start = _workers_cpu(client)
+    start, start_cpu = time.perf_counter(), _process_cpu()
     ds = sw.run_sweep(sweep, out, client=client, progress=False,
-                      on_result=lambda case, result: inside.append(result["task_time"]))
-    wall = time.perf_counter() - start
+                      on_result=lambda case, result: results.append(result))
+    wall, client_cpu = time.perf_counter() - start, _process_cpu() - start_cpu
+    workers_cpu = _workers_cpu(client) - workers_start
     failed = [s for s in ds["status"].values.ravel() if s != "ok"]
     if failed:
         raise SystemExit(f"sweep_scaling: {len(failed)} case(s) failed: "
                          f"{ds['error'].values.ravel()[0]}")
-    return wall, sum(inside)
+    return {"wall": wall, "client_cpu": client_cpu, "workers_cpu": workers_cpu,
+            **_task_sums(results)}
 
 
 def warm(client, sweep, workers: int) -> None:
@@ -126,37 +174,58 @@ def _load() -> str:
         return "n/a"
 
 
-def measure(cases: int, repeat: int, log=print) -> dict:
+def timed_on_cluster(workers: int, sweep, scratch: Path) -> dict:
+    """A sweep on a fresh embedded cluster of ``workers``, warmed first (its start-up
+    untimed); the cluster is closed before the next measurement, so that its idle
+    housekeeping is not counted in another one's CPU time."""
     from emuscl import sweep as sw
 
+    with sw.local_client(workers) as client:
+        warm(client, sweep, workers)
+        return time_dask(client, sweep, scratch)
+
+
+def _median(values) -> float:
+    return statistics.median(values)
+
+
+def measure(cases: int, repeat: int, log=print) -> dict:
     sweep = load(cases)
     load_start = _load()
-    best = {"loop": float("inf"), 1: float("inf"), 2: float("inf")}
-    inside = float("inf")
-    rounds = []
-    with tempfile.TemporaryDirectory(prefix="sweep-scaling-") as tmp, \
-            sw.local_client(1) as one, sw.local_client(2) as two:
-        case = sweep.cases[0]
-        _check(sw.run_case(sweep.deck_text, sweep.files, case.overrides, sweep.metric_names,
-                           source=sweep.deck_source))  # Numba's disk cache, for the workers
-        for client, workers in ((one, 1), (two, 2)):
-            warm(client, sweep, workers)
+    rounds, details = [], []
+    with tempfile.TemporaryDirectory(prefix="sweep-scaling-") as tmp:
+        # Numba's disk cache for the workers, and this process's first sweep.nc
+        time_loop(load(1), Path(tmp))
         for k in range(repeat):
-            loop = time_loop(sweep)
-            wall1, inside1 = time_dask(one, sweep, Path(tmp))
-            wall2, _ = time_dask(two, sweep, Path(tmp))
-            rounds.append((loop, wall1, wall2))
-            log(f"  round {k + 1}: loop {loop:.3f} s, 1 worker {wall1:.3f} s, 2 workers "
-                f"{wall2:.3f} s (load {_load()})")
-            best["loop"] = min(best["loop"], loop)
-            if wall1 < best[1]:
-                best[1], inside = wall1, inside1
-            best[2] = min(best[2], wall2)
-    return {"cases": cases, "repeat": repeat, "loop": best["loop"], "one": best[1],
-            "two": best[2], "inside_one": inside, "rounds": rounds,
-            "ratio": best[1] / best[2],
-            "overhead": (best[1] - best["loop"]) / cases,
-            "outside_tasks": (best[1] - inside) / cases,
+            loop = time_loop(sweep, Path(tmp))
+            one = timed_on_cluster(1, sweep, Path(tmp))
+            two = timed_on_cluster(2, sweep, Path(tmp))
+            rounds.append((loop["wall"], one["wall"], two["wall"]))
+            details.append({"loop": loop, "one": one, "two": two})
+            log(f"  round {k + 1}: loop {loop['wall']:.3f} s, 1 worker {one['wall']:.3f} s, "
+                f"2 workers {two['wall']:.3f} s (load {_load()})")
+    best_loop = min(d["loop"]["wall"] for d in details)
+    best_one = min(details, key=lambda d: d["one"]["wall"])["one"]
+    best_two = min(d["two"]["wall"] for d in details)
+    per_case = {
+        # Dask's CPU: this process's and the worker's, less the loop's (which did the
+        # same cases and the same bookkeeping in one thread)
+        "cpu_overhead": _median((d["one"]["client_cpu"] + d["one"]["workers_cpu"]
+                                 - d["loop"]["cpu"]) / cases for d in details),
+        "client_cpu": _median(d["one"]["client_cpu"] / cases for d in details),
+        "worker_outside_cpu": _median((d["one"]["workers_cpu"] - d["one"]["task_cpu"])
+                                      / cases for d in details),
+        "task_cpu_loop": _median(d["loop"]["task_cpu"] / cases for d in details),
+        "task_cpu_one": _median(d["one"]["task_cpu"] / cases for d in details),
+        "bookkeeping": _median((d["loop"]["wall"] - d["loop"]["task_time"]) / cases
+                               for d in details),
+    }
+    return {"cases": cases, "repeat": repeat, "loop": best_loop, "one": best_one["wall"],
+            "two": best_two, "inside_one": best_one["task_time"], "rounds": rounds,
+            "ratio": best_one["wall"] / best_two,
+            "overhead": (best_one["wall"] - best_loop) / cases,
+            "outside_tasks": (best_one["wall"] - best_one["task_time"]) / cases,
+            **per_case, "details": details,
             "load_start": load_start, "load_end": _load(),
             "date": datetime.date.today().isoformat(),
             "machine": f"{platform.python_version()}, {os.cpu_count()} cores"}
@@ -185,16 +254,32 @@ def summary(r: dict) -> str:
             f"2/1 workers {r['ratio']:.2f} (target >= {TARGET_RATIO:g}: {ratio_met}); Dask "
             f"overhead {1e3 * r['overhead']:+.1f} ms/case vs the loop (target < "
             f"{1e3 * TARGET_OVERHEAD:g}: {over_met}), {1e3 * r['outside_tasks']:.1f} ms/case "
-            f"outside the tasks; load {r['load_start']} -> {r['load_end']}")
+            f"outside the tasks{_cpu_summary(r)}; load {r['load_start']} -> {r['load_end']}")
+
+
+def _cpu_summary(r: dict) -> str:
+    """The overhead in CPU time, which other jobs on the machine disturb less."""
+    if "cpu_overhead" not in r:
+        return ""
+    met = "met" if r["cpu_overhead"] < TARGET_OVERHEAD else "not met"
+    return (f", in CPU time {1e3 * r['cpu_overhead']:+.1f} ms/case (target < "
+            f"{1e3 * TARGET_OVERHEAD:g}: {met}; this process "
+            f"{1e3 * r['client_cpu']:.1f}, the worker outside the tasks "
+            f"{1e3 * r['worker_outside_cpu']:.1f}, a task {1e3 * r['task_cpu_one']:.1f} in "
+            f"the worker and {1e3 * r['task_cpu_loop']:.1f} in the loop)")
 
 
 def markdown(r: dict) -> str:
     n = r["cases"]
-    rows = [("plain loop (one process)", r["loop"], ""),
+    cpu = "" if "cpu_overhead" not in r else (
+        f"; in CPU time {1e3 * r['cpu_overhead']:+.1f} ms/case")
+    loop_note = "" if "bookkeeping" not in r else (
+        f"{1e3 * r['bookkeeping']:.1f} ms/case outside run_case (the manifest, sweep.nc)")
+    rows = [("plain loop (one process)", r["loop"], loop_note),
             ("Dask, 1 worker", r["one"],
              f"overhead {1e3 * r['overhead']:+.1f} ms/case vs the loop (target < "
-             f"{1e3 * TARGET_OVERHEAD:g}); {1e3 * r['outside_tasks']:.1f} ms/case outside "
-             "the tasks"),
+             f"{1e3 * TARGET_OVERHEAD:g}){cpu}; {1e3 * r['outside_tasks']:.1f} ms/case "
+             "outside the tasks"),
             ("Dask, 2 workers", r["two"],
              f"{r['ratio']:.2f} times 1 worker (target >= {TARGET_RATIO:g})")]
     lines = [f"{n} cases of the flyer-plate sweep (examples/sweep_plate_thickness.toml's deck "
@@ -208,6 +293,14 @@ def markdown(r: dict) -> str:
     lines += ["", "Rounds (loop, 1 worker, 2 workers, s): "
               + "; ".join(", ".join(f"{w:.3f}" for w in rnd) for rnd in r["rounds"]) + ".", "",
               f"`{summary(r)}`", "",
+              "The loop does what run_sweep does besides Dask (a manifest line per case, "
+              "`sweep.nc` at the end), so the difference is Dask's. The overhead in CPU "
+              "time (median of the rounds) is this process's CPU time (the client, the "
+              "embedded scheduler and nanny) plus the worker's, less the loop's, per "
+              "case: it holds Dask's own work and the case's slow-down inside a worker, "
+              "and other jobs on the machine disturb it far less than the wall times. "
+              "Each cluster is started and warmed for its measurement and closed after "
+              "it.", "",
               "The 2-worker ratio needs two free cores: under a load average above about 1 "
               "the second worker shares its core, and the ratio says so rather than the "
               "code. Generated by `python benchmarks/sweep_scaling.py`."]

@@ -53,6 +53,47 @@ def test_summary_and_markdown_say_what_is_met():
     assert "load average 0.10 0.20 0.30 at the start" in text
 
 
+def test_the_overhead_in_cpu_time_is_reported_with_its_parts():
+    bench = _module()
+    report = {"cases": 10, "repeat": 3, "loop": 2.0, "one": 1.9, "two": 1.0,
+              "inside_one": 1.85, "rounds": [(2.0, 1.9, 1.0)], "ratio": 1.9,
+              "overhead": -0.01, "outside_tasks": 0.005, "cpu_overhead": 0.0125,
+              "client_cpu": 0.006, "worker_outside_cpu": 0.004, "task_cpu_one": 0.190,
+              "task_cpu_loop": 0.1875, "bookkeeping": 0.002,
+              "load_start": "3.10 3.20 3.30", "load_end": "3.40 3.50 3.60",
+              "date": "2026-12-17", "machine": "3.11, 2 cores"}
+    line = bench.summary(report)
+    assert "(target < 20: not measurable (negative))" in line
+    assert ("in CPU time +12.5 ms/case (target < 20: met; this process 6.0, the worker "
+            "outside the tasks 4.0, a task 190.0 in the worker and 187.5 in the loop)") in line
+    report["cpu_overhead"] = 0.025
+    assert "in CPU time +25.0 ms/case (target < 20: not met;" in bench.summary(report)
+    text = bench.markdown(report)
+    assert "2.0 ms/case outside run_case (the manifest, sweep.nc)" in text
+    assert "in CPU time +25.0 ms/case; 5.0 ms/case outside the tasks" in text
+
+
+def test_the_loop_does_the_sweeps_bookkeeping(tmp_path):
+    """The loop writes what run_sweep writes (a manifest line per case, sweep.nc), so the
+    loop-vs-Dask difference is Dask's alone."""
+    bench = _module()
+    from emuscl import sweep as sw
+
+    deck = (bench.EXAMPLE.parent / "sweep_flyer_plate_deck.toml").read_text()
+    (tmp_path / "deck.toml").write_text(deck.replace("t_end = 1.4e-5", "t_end = 1.0e-7"))
+    text = bench.sweep_text(1)
+    base = text.splitlines()[0]
+    assert base.startswith("base = ")
+    sweep = sw.parse_sweep(text.replace(base, f'base = "{(tmp_path / "deck.toml").as_posix()}"'),
+                           "s.toml", tmp_path)
+    timing = bench.time_loop(sweep, tmp_path)
+    assert timing["wall"] >= timing["task_time"] > 0 and timing["cpu"] >= timing["task_cpu"] > 0
+    (out,) = tmp_path.glob("loop-*")
+    lines = (out / "manifest.jsonl").read_text().splitlines()
+    assert len(lines) == 1 and '"status": "ok"' in lines[0]
+    assert sw.open_sweep(out / "sweep.nc")["status"].values.tolist() == ["ok"]
+
+
 @pytest.mark.slow
 def test_quick_run(tmp_path):
     before = RESULTS.stat().st_mtime_ns if RESULTS.exists() else None

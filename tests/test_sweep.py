@@ -236,6 +236,41 @@ def test_cli_with_a_scheduler_address(decks, client, tmp_path, capsys):
 # --------------------------------------------------------------------------------------
 
 
+def test_embedded_cluster_housekeeping_runs_less_often(client):
+    """The embedded cluster's periodic work (executor.EMBEDDED_CLUSTER_CONFIG): no
+    statistical profiler in the workers, the event-loop tick every second, the system
+    monitor every 5 s, in the workers and in the scheduler."""
+    def callbacks(server):
+        pcs = server.periodic_callbacks
+        return pcs["tick"].callback_time, pcs["monitor"].callback_time, "profile" in pcs
+
+    workers = client.run(lambda dask_worker: callbacks(dask_worker))
+    assert len(workers) == 2
+    assert all(value == (1000, 5000, False) for value in workers.values())
+    assert client.run_on_scheduler(lambda dask_scheduler: callbacks(dask_scheduler)) == (
+        1000, 5000, False)
+
+
+def test_run_case_rewrites_only_the_run_file_it_returns(decks, monkeypatch):
+    """Without keep_run the case's run file is read once and dropped, without the
+    canonical rewrite; with keep_run the returned file is canonical, as before."""
+    import emuscl.output.writer as writer
+
+    rewritten = []
+    real = writer.canonical_rewrite
+    monkeypatch.setattr(writer, "canonical_rewrite",
+                        lambda path, **kw: (rewritten.append(path), real(path, **kw)))
+    deck = (decks / "plate.toml").read_text().replace("t_end = 1.2e-5", "t_end = 2e-6")
+    names = ["peak_velocity:free_surface", "step_count"]
+    plain = sw.run_case(deck, decks, {}, names)
+    assert plain["status"] == "ok", plain["error"]
+    assert rewritten == [] and plain["run_file"] is None
+    assert plain["task_cpu"] > 0.0 and plain["task_time"] > 0.0
+    kept = sw.run_case(deck, decks, {}, names, keep_run=True)
+    assert len(rewritten) == 1 and kept["run_file"][:4] == b"\x89HDF"
+    assert kept["metrics"] == plain["metrics"]
+
+
 def test_run_case_sends_tables_by_content(tmp_path):
     """A deck naming a CSV table runs the same from the file contents as from the disk."""
     (tmp_path / "deck").mkdir()

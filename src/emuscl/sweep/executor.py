@@ -269,11 +269,7 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, 
             run_file = result.pop("run_file", None)
             if keep is not None and run_file is not None:
                 write_atomic(_kept_path(keep, sweep, case), run_file)
-            record = {"key": case.key, "index": case.index,
-                      "overrides": [[k, v] for k, v in case.overrides.items()],
-                      "status": result["status"], "error": result["error"],
-                      "metrics": {n: result["metrics"].get(n, math.nan) for n in names},
-                      "transient": transient or bool(result.get("timed_out"))}
+            record = case_record(case, result, names, transient)
             manifest.append(record)
             records[case.index] = record
             if bar is not None:
@@ -286,6 +282,16 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, 
             client.cancel(list(pending))
         if bar is not None:
             bar.close()
+
+
+def case_record(case: Case, result: dict, names, transient: bool = False) -> dict:
+    """The manifest record of ``case`` from its task's ``result`` (metrics ``names``);
+    ``transient``: lost with its worker (a timed-out case is transient too)."""
+    return {"key": case.key, "index": case.index,
+            "overrides": [[k, v] for k, v in case.overrides.items()],
+            "status": result["status"], "error": result["error"],
+            "metrics": {n: result["metrics"].get(n, math.nan) for n in names},
+            "transient": transient or bool(result.get("timed_out"))}
 
 
 def _kept_path(keep: Path, sweep: Sweep, case: Case) -> Path:

@@ -42,8 +42,9 @@ def run_case(deck_text: str, files: dict | str | os.PathLike, overrides: dict,
     shared file system) or a directory the deck's relative names resolve against.
     ``metrics`` are metric names (``"peak_pressure:plate_top"``: each probe metric with its
     probe). Returns ``{"status": "ok" | "failed", "error": str, "metrics": {name: float},
-    "run_file": bytes | None, "host": str, "pid": int, "task_time": float, "timed_out":
-    bool}`` (``task_time``: the wall time of this call, s); every exception of the case is
+    "run_file": bytes | None, "host": str, "pid": int, "task_time": float, "task_cpu":
+    float, "timed_out": bool}`` (``task_time``: the wall time of this call, s;
+    ``task_cpu``: the CPU time of the calling thread in it, s); every exception of the case is
     caught and reported as ``"failed"`` (the metrics are then NaN); ``run_file`` holds the
     run's NetCDF bytes with ``keep_run`` (also the partial file of a failed run).
 
@@ -58,10 +59,11 @@ def run_case(deck_text: str, files: dict | str | os.PathLike, overrides: dict,
     from ..simulation import Simulation
 
     start = time.perf_counter()
+    start_cpu = time.thread_time()
     metrics = list(metrics)
     result = {"status": "ok", "error": "", "metrics": {}, "run_file": None,
               "host": socket.gethostname(), "pid": os.getpid(), "task_time": math.nan,
-              "timed_out": False}
+              "task_cpu": math.nan, "timed_out": False}
     with tempfile.TemporaryDirectory(prefix="emuscl-case-") as tmp:
         tmp = Path(tmp)
         output = tmp / "run.nc"
@@ -104,6 +106,7 @@ def run_case(deck_text: str, files: dict | str | os.PathLike, overrides: dict,
         if keep_run and output.is_file():
             result["run_file"] = output.read_bytes()
     result["task_time"] = time.perf_counter() - start
+    result["task_cpu"] = time.thread_time() - start_cpu
     return result
 
 
