@@ -15,11 +15,11 @@ Dask differs:
   20 ms), and the part of it outside the tasks ((1 worker's wall time - the sum of the
   tasks' own ``task_time``) / cases: submission, scheduling, transfers, the manifest and
   the results file);
-* the same overhead in CPU time, which other jobs on the machine disturb far less than
-  the wall times: (this process's CPU time -- the client, the embedded scheduler and
-  nanny, the bookkeeping -- + the worker's - the loop's) / cases, the median of the
-  rounds; with its parts (this process, the worker outside the tasks, the tasks' own CPU
-  time ``task_cpu`` in the worker and in the loop).
+* Dask's own overhead in CPU time, which other jobs on the machine disturb far less than
+  the wall times: this process's CPU time (the client, the embedded scheduler and nanny)
+  beyond the loop's bookkeeping, plus the worker's beyond the tasks' own ``task_cpu``,
+  per case (the median of the rounds), with these two parts; and the tasks' own CPU time
+  in the worker and in the loop, apart.
 
 Cluster start-up and Numba's cache loading are outside the timings: each cluster is
 started and every worker runs one case before its sweep is timed, and it is closed
@@ -185,6 +185,11 @@ def timed_on_cluster(workers: int, sweep, scratch: Path) -> dict:
         return time_dask(client, sweep, scratch)
 
 
+def _bookkeeping_cpu(loop: dict) -> float:
+    """The loop's CPU time outside run_case: the manifest lines and sweep.nc (s)."""
+    return loop["cpu"] - loop["task_cpu"]
+
+
 def _median(values) -> float:
     return statistics.median(values)
 
@@ -208,11 +213,14 @@ def measure(cases: int, repeat: int, log=print) -> dict:
     best_one = min(details, key=lambda d: d["one"]["wall"])["one"]
     best_two = min(d["two"]["wall"] for d in details)
     per_case = {
-        # Dask's CPU: this process's and the worker's, less the loop's (which did the
-        # same cases and the same bookkeeping in one thread)
-        "cpu_overhead": _median((d["one"]["client_cpu"] + d["one"]["workers_cpu"]
-                                 - d["loop"]["cpu"]) / cases for d in details),
-        "client_cpu": _median(d["one"]["client_cpu"] / cases for d in details),
+        # Dask's own CPU time: this process's beyond the bookkeeping the loop also did,
+        # and the worker's beyond its tasks (the tasks' CPU time is compared apart: it
+        # varies from run to run by more than Dask's share under load)
+        "cpu_overhead": _median((d["one"]["client_cpu"] - _bookkeeping_cpu(d["loop"])
+                                 + d["one"]["workers_cpu"] - d["one"]["task_cpu"]) / cases
+                                for d in details),
+        "client_cpu": _median((d["one"]["client_cpu"] - _bookkeeping_cpu(d["loop"])) / cases
+                              for d in details),
         "worker_outside_cpu": _median((d["one"]["workers_cpu"] - d["one"]["task_cpu"])
                                       / cases for d in details),
         "task_cpu_loop": _median(d["loop"]["task_cpu"] / cases for d in details),
@@ -263,10 +271,10 @@ def _cpu_summary(r: dict) -> str:
         return ""
     met = "met" if r["cpu_overhead"] < TARGET_OVERHEAD else "not met"
     return (f", in CPU time {1e3 * r['cpu_overhead']:+.1f} ms/case (target < "
-            f"{1e3 * TARGET_OVERHEAD:g}: {met}; this process "
-            f"{1e3 * r['client_cpu']:.1f}, the worker outside the tasks "
-            f"{1e3 * r['worker_outside_cpu']:.1f}, a task {1e3 * r['task_cpu_one']:.1f} in "
-            f"the worker and {1e3 * r['task_cpu_loop']:.1f} in the loop)")
+            f"{1e3 * TARGET_OVERHEAD:g}: {met}; this process beyond the bookkeeping "
+            f"{1e3 * r['client_cpu']:.1f}, the worker beyond the tasks "
+            f"{1e3 * r['worker_outside_cpu']:.1f}; a task {1e3 * r['task_cpu_one']:.1f} in "
+            f"the worker, {1e3 * r['task_cpu_loop']:.1f} in the loop)")
 
 
 def markdown(r: dict) -> str:
@@ -295,12 +303,13 @@ def markdown(r: dict) -> str:
               f"`{summary(r)}`", "",
               "The loop does what run_sweep does besides Dask (a manifest line per case, "
               "`sweep.nc` at the end), so the difference is Dask's. The overhead in CPU "
-              "time (median of the rounds) is this process's CPU time (the client, the "
-              "embedded scheduler and nanny) plus the worker's, less the loop's, per "
-              "case: it holds Dask's own work and the case's slow-down inside a worker, "
-              "and other jobs on the machine disturb it far less than the wall times. "
-              "Each cluster is started and warmed for its measurement and closed after "
-              "it.", "",
+              "time (median of the rounds, per case) is Dask's own: this process's CPU "
+              "time (the client, the embedded scheduler and nanny) beyond the bookkeeping "
+              "the loop also did, plus the worker's beyond its tasks' (`task_cpu`); other "
+              "jobs on the machine disturb it far less than the wall times. The tasks' own "
+              "CPU time in the worker and in the loop is shown apart (under load it varies "
+              "by more than Dask's share). Each cluster is started and warmed for its "
+              "measurement and closed after it.", "",
               "The 2-worker ratio needs two free cores: under a load average above about 1 "
               "the second worker shares its core, and the ratio says so rather than the "
               "code. Generated by `python benchmarks/sweep_scaling.py`."]

@@ -64,8 +64,9 @@ def test_the_overhead_in_cpu_time_is_reported_with_its_parts():
               "date": "2026-12-17", "machine": "3.11, 2 cores"}
     line = bench.summary(report)
     assert "(target < 20: not measurable (negative))" in line
-    assert ("in CPU time +12.5 ms/case (target < 20: met; this process 6.0, the worker "
-            "outside the tasks 4.0, a task 190.0 in the worker and 187.5 in the loop)") in line
+    assert ("in CPU time +12.5 ms/case (target < 20: met; this process beyond the "
+            "bookkeeping 6.0, the worker beyond the tasks 4.0; a task 190.0 in the worker, "
+            "187.5 in the loop)") in line
     report["cpu_overhead"] = 0.025
     assert "in CPU time +25.0 ms/case (target < 20: not met;" in bench.summary(report)
     text = bench.markdown(report)
