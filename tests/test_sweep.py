@@ -271,6 +271,16 @@ def test_run_case_rewrites_only_the_run_file_it_returns(decks, monkeypatch):
     assert kept["metrics"] == plain["metrics"]
 
 
+def test_a_failed_case_leaves_no_temporary_file(decks, tmp_path, monkeypatch):
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    deck = (decks / "plate.toml").read_text()
+    result = sw.run_case(deck, decks, {"layers[0].state.u": 1.0e9}, ["step_count"])
+    assert result["status"] == "failed" and "NumericalFailure" in result["error"]
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_run_case_sends_tables_by_content(tmp_path):
     """A deck naming a CSV table runs the same from the file contents as from the disk."""
     (tmp_path / "deck").mkdir()
