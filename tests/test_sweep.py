@@ -239,14 +239,18 @@ def test_cli_with_a_scheduler_address(decks, client, tmp_path, capsys):
 def test_embedded_cluster_housekeeping_runs_less_often(client):
     """The embedded cluster's periodic work (executor.EMBEDDED_CLUSTER_CONFIG): no
     statistical profiler in the workers, the event-loop tick every second, the system
-    monitor every 5 s, in the workers and in the scheduler."""
+    monitor every 5 s, in the workers and in the scheduler; the memory monitors every
+    0.5 s."""
     def callbacks(server):
         pcs = server.periodic_callbacks
         return pcs["tick"].callback_time, pcs["monitor"].callback_time, "profile" in pcs
 
     workers = client.run(lambda dask_worker: callbacks(dask_worker))
     assert len(workers) == 2
-    assert all(value == (1000, 5000, False) for value in workers.values())
+    assert set(workers.values()) == {(1000, 5000, False)}
+    memory = client.run(lambda dask_worker: dask_worker.periodic_callbacks[
+        "memory_monitor"].callback_time)
+    assert set(memory.values()) == {500}
     assert client.run_on_scheduler(lambda dask_scheduler: callbacks(dask_scheduler)) == (
         1000, 5000, False)
 

@@ -53,13 +53,15 @@ LOOPBACK_DASHBOARD = "127.0.0.1:0"
 #: in each worker and as much in this process (the scheduler and the nannies) -- CPU taken
 #: from the cases on a machine with few cores. The workers' statistical profiler (the
 #: dashboard's "Profile" page) is off, the event-loop health check runs every second
-#: instead of every 20 ms, and the system monitor (the dashboard's CPU and memory plots)
-#: every 5 s instead of 0.5 s. The nannies' memory monitor, which restarts a worker over
-#: its memory limit, keeps Dask's interval.
+#: instead of every 20 ms, the system monitor (the dashboard's CPU and memory plots)
+#: every 5 s instead of 0.5 s, and the memory monitors (a worker's spilling and pausing,
+#: its nanny's restart of a worker past 95 % of its memory limit) every 0.5 s instead of
+#: 0.1 s: a worker that grows past its limit is stopped up to 0.5 s later.
 EMBEDDED_CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "500ms",
 }
 
 #: The address schemes of Dask's encrypted, authenticated connections.
@@ -74,7 +76,8 @@ def local_client(workers: int | None = None, **cluster_options):
     restart killed workers, the dashboard on a free port (no fixed 8787: several
     clusters may run at once) of the loopback interface, as the scheduler and the workers
     (docs/security.md); its scheduler allows each task :data:`RETRIES` worker deaths, and
-    its housekeeping runs less often (:data:`EMBEDDED_CLUSTER_CONFIG`).
+    its housekeeping runs less often (:data:`EMBEDDED_CLUSTER_CONFIG`: Dask settings of
+    this process while the client is open, as a restarted worker takes them then).
     ``cluster_options`` go to ``LocalCluster``.
     """
     import logging
@@ -86,16 +89,16 @@ def local_client(workers: int | None = None, **cluster_options):
     options = dict(n_workers=n, threads_per_worker=1, processes=True,
                    dashboard_address=LOOPBACK_DASHBOARD, silence_logs=logging.ERROR)
     options.update(cluster_options)
-    settings = {"distributed.scheduler.allowed-failures": RETRIES, **EMBEDDED_CLUSTER_CONFIG}
-    with dask.config.set(settings):  # read as the scheduler, nannies and workers start
+    # set while the cluster lives: a nanny starts a worker again after a death with the
+    # configuration of this process at that time
+    with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES,
+                          **EMBEDDED_CLUSTER_CONFIG}):
         cluster = LocalCluster(**options)
-    try:
-        with dask.config.set(settings):
-            client = Client(cluster)
-        with client:
-            yield client
-    finally:
-        cluster.close()
+        try:
+            with Client(cluster) as client:
+                yield client
+        finally:
+            cluster.close()
 
 
 def tls_security(ca_file: str | None = None, cert: str | None = None,
