@@ -70,15 +70,41 @@ PHASES = [
     ("emuscl.cli (argparse; no parser built yet)", "import emuscl.cli"),
     ("numpy", "import numpy"),
     ("numba", "import numba"),
-    ("Numba's CPU target (first kernel call), without SciPy's BLAS",
-     "from emuscl import jit; jit.load_target_without_blas(); jit._load_target()"),
-    ("pydantic, the deck models", "import emuscl.deck"),
-    ("read and validate the deck (kernels of the states from the cache)",
-     "problem = emuscl.deck.load_deck(DECK)"),
+    ("Numba's cached kernels set to load without its CPU target (emuscl.kernel_loading)",
+     "from emuscl import kernel_loading; kernel_loading.load_cached_kernels_only()"),
+    ("pydantic, the deck models (their validators are built on first use)",
+     "import emuscl.deck"),
+    ("read and validate the deck (the deck's validator; kernels of the states from the "
+     "cache)", "problem = emuscl.deck.load_deck(DECK)"),
     ("emuscl.riemann.solution (kernel modules)", "import emuscl.riemann.solution as s"),
     ("solve (the solver's kernels from the cache)",
      "s.solve(*emuscl.deck.riemann_layers(problem))"),
 ]
+
+#: ``emuscl riemann`` with a stand-in ``numba`` module whose ``njit`` returns the function
+#: (NUMBA_DISABLE_JIT): the kernels run as Python and Numba is not imported. A measurement
+#: of what the command would take without Numba, not a way to run emuscl.
+WITHOUT_NUMBA = """
+import os, sys, types
+os.environ["NUMBA_DISABLE_JIT"] = "1"
+def njit(*args, **options):
+    return args[0] if len(args) == 1 and callable(args[0]) and not options else (lambda f: f)
+stand_in = {name: types.ModuleType(name) for name in
+            ("numba", "numba.core", "numba.core.cgutils", "numba.core.caching",
+             "numba.extending", "numba.types")}
+stand_in["numba"].njit = njit
+stand_in["numba"].prange = range
+stand_in["numba"].types = stand_in["numba.types"]
+stand_in["numba.extending"].overload = lambda *a, **k: (lambda f: f)
+stand_in["numba.extending"].intrinsic = lambda f: f
+stand_in["numba.core"].cgutils = stand_in["numba.core.cgutils"]
+stand_in["numba.core"].caching = stand_in["numba.core.caching"]
+stand_in["numba.core.caching"].Cache = type("Cache", (), {})  # nothing to load from
+sys.modules.update(stand_in)
+from emuscl.cli import main
+sys.argv[0] = "emuscl"
+main()
+"""
 
 #: Libraries the riemann/run/deck paths must not import (timed alone, for the table).
 HEAVY = ["scipy.linalg", "xarray", "matplotlib.pyplot", "dask", "pint", "tqdm", "h5netcdf"]
@@ -134,6 +160,20 @@ def _phase_script(upto: int) -> str:
     return "\n".join(lines)
 
 
+def without_numba(tree: Path, repeat: int, work: Path) -> tuple[float, float, bool]:
+    """(best wall, least CPU, same output) of ``emuscl riemann riemann_I.toml --json`` with
+    its kernels run as Python (:data:`WITHOUT_NUMBA`), against the real command's output."""
+    env = _env(tree, str(work / "pyc-phases"))
+    args = ["riemann", str(ROOT / "examples" / "riemann_I.toml"), "--json"]
+    real = subprocess.run([sys.executable, "-m", "emuscl", *args], env=env,
+                          capture_output=True, text=True, check=True).stdout
+    python = subprocess.run([sys.executable, "-c", WITHOUT_NUMBA, *args], env=env,
+                            capture_output=True, text=True, check=True).stdout
+    times = [_wall_cpu([sys.executable, "-c", WITHOUT_NUMBA, *args], env)
+             for _ in range(repeat)]
+    return min(t for t, _ in times), min(c for _, c in times), python == real
+
+
 def phase_times(tree: Path, repeat: int, work: Path) -> list:
     env = _env(tree, str(work / "pyc-phases"))
     deck = str(ROOT / "examples" / "riemann_I.toml")
@@ -171,12 +211,17 @@ What a command loads:
 - `emuscl` builds only the parser of the subcommand its command line names (all of them
   for `emuscl --help`); the package version (`importlib.metadata`) is read only for
   `--version` and for the output's attributes.
-- Numba's CPU target loads once per process, on the first kernel call, also when every
-  kernel comes from the cache; it would import `scipy.linalg` to find a BLAS, which
-  emuscl's kernels do not use. `emuscl riemann`, `run` and `deck` load the target with
-  `scipy.linalg` hidden (`emuscl.jit.load_target_without_blas`; the library itself does
-  not, a program's own kernels may need the BLAS); `import numba` still imports the
-  top-level `scipy` package.
+- Before Numba loads a kernel from its cache it refreshes its CPU target: it imports and
+  installs all its typing and lowering registries (and `scipy.linalg`, to find a BLAS),
+  once per process, which costs more than loading every kernel a command uses. A cached
+  kernel is machine code and needs only Numba's runtime: `emuscl riemann`, `run` and
+  `deck` load their cached kernels with the runtime initialised and no refresh
+  (`emuscl.kernel_loading`); a kernel that has to be compiled gets the refresh from
+  Numba's compiler. The library itself does not do this (it changes every cached load of
+  the process). With a Numba whose cache lacks the private methods this needs, the
+  target loads as before, with `scipy.linalg` hidden (`emuscl.jit.load_target_without_blas`:
+  emuscl's kernels use no BLAS). `import numba` still imports the top-level `scipy`
+  package.
 - Each cached kernel loads on its first call: `emuscl riemann` loads the kernels of the
   deck's states and of the exact solver only, not the scheme's (`emuscl.scheme.driver`
   is not imported).
@@ -187,15 +232,35 @@ What a command loads:
 - `emuscl riemann`, `run` and `deck`, run as a command, end the process once done (exit
   handlers run, streams flushed) without the interpreter's teardown of every imported
   module, Numba's and LLVM's included (`emuscl.cli._end_process`).
+- The deck's pydantic models build their validators on first use (`defer_build`): the
+  first validation builds `DeckModel`'s alone, with its members inline, instead of one
+  validator per model when `emuscl.deck` is imported.
+- The run file's schema and its canonical rewrite go through h5netcdf, but the
+  dimensions of the file being created answer their sizes from their own scales
+  (`emuscl.output.dimensions`): h5netcdf sizes an unlimited dimension by opening every
+  variable attached to it, once per new variable (quadratic in the ~70 variables of a
+  run file, twice). The file's bytes are the same (`tests/test_output_dimensions.py`).
 - `tests/test_startup.py` checks which libraries each of these commands imports.
 
-What is left (the phase table): numpy, `import numba` and Numba's CPU target are about
-two thirds of `emuscl riemann`, and cannot be put off by a command that runs kernels; the
-deck's pydantic models (built when `emuscl.deck` is imported, and needed by the first
-validation anyway) and loading the cached kernels most of the rest. `emuscl run` adds
-the scheme's kernels and the output file: h5netcdf's schema writes and the canonical
-rewrite (docs/output.md) are about a fifth of its time, slow in h5netcdf's lookups of
-the unlimited dimensions' sizes, left as they are.
+What is left (the phase table): numpy and `import numba` are about half of `emuscl
+riemann` and cannot be put off by a command that runs kernels: with Numba imported,
+`emuscl riemann --json` does not reach 0.5 s (on the lead's quiet machine the
+interpreter, numpy and `import numba` alone took 0.39 s, and pydantic with the deck's
+models 0.21 s). Each `@njit(cache=True)` function costs a Dispatcher and a
+cache locator at import, about 180 of them for `emuscl riemann`, 250 for `run` (Numba
+also writes and removes a temporary file in the `__pycache__` for each, to check that it
+is writable: the command checks each directory once, `emuscl.kernel_loading`). Running `emuscl riemann` without Numba (the last line below: the kernels as
+Python functions, a stand-in `numba` module, measurement only) would take every
+kernel module importing `njit`/`prange` from `emuscl.jit`, which would import Numba only
+when kernels are compiled, and a command switch to Python kernels before the first
+kernel module is imported (by hand, the Mie-Grueneisen examples
+`copper_symmetric_impact.toml` and `pyko_test1_al_cu.toml` gave the same JSON that way
+too; that the Python kernels give the compiled ones' bits is not guaranteed in
+general). `emuscl run` adds the
+scheme's kernels and the output file: what h5netcdf still spends on its per-variable
+lookups of the HDF5 objects (every attribute, scale attachment and dimension id opens
+the dataset again), left as it is (writing the schema with h5py alone would have to
+repeat h5netcdf's layout byte for byte).
 """
 
 
@@ -205,7 +270,8 @@ def _commit(tree: Path) -> str:
     return done.stdout.strip() or tree.name
 
 
-def markdown(trees, best, phases, load: str, cpu: dict | None = None) -> str:
+def markdown(trees, best, phases, load: str, cpu: dict | None = None,
+             python: tuple | None = None) -> str:
     names = ["before", "after"] if len(trees) == 2 else [t.name for t in trees]
     commits = ", ".join(f"{n}: {_commit(t)}" for n, t in zip(names, trees, strict=True))
     cpu = cpu or {}
@@ -228,6 +294,13 @@ def markdown(trees, best, phases, load: str, cpu: dict | None = None) -> str:
               "timed in a fresh process after the earlier ones):", "",
               "| phase | time (s) |", "|---|---:|"]
     lines += [f"| {label} | {t:.3f} |" for label, t in phases]
+    if python is not None:
+        wall, used, same = python
+        lines += ["", "Without Numba (the last tree; `WITHOUT_NUMBA` in the script: a stand-in "
+                  "`numba` module, the kernels run as Python): `emuscl riemann riemann_I.toml "
+                  f"--json` {wall:.2f} s (CPU {used:.2f} s), its output "
+                  + ("the same as the compiled command's." if same
+                     else "DIFFERENT from the compiled command's.")]
     return "\n".join(lines) + "\n"
 
 
@@ -243,10 +316,11 @@ def main(argv=None) -> int:
         load_before = os.getloadavg()
         best, cpu = command_times(trees, args.repeat, work)
         phases = phase_times(trees[-1], args.repeat, work)
+        python = without_numba(trees[-1], args.repeat, work)
         load_after = os.getloadavg()
     load = (f"{load_before[0]:.2f} at the start, {load_after[0]:.2f} at the end "
             f"({os.cpu_count()} cores)")
-    text = markdown(trees, best, phases, load, cpu)
+    text = markdown(trees, best, phases, load, cpu, python)
     out = ROOT / "benchmarks" / "results" / "startup.md"
     out.parent.mkdir(exist_ok=True)
     out.write_text(text)

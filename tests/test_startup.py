@@ -51,12 +51,16 @@ state = { rho = 0.125, u = 0.0, p = 1.0e4 }
 
 
 def imported(tmp_path, *args) -> set[str]:
-    """The modules imported by ``emuscl ARGS`` (which must exit 0)."""
+    """The modules imported by ``emuscl ARGS`` (which must exit 0), with a warm Numba
+    cache: the command runs once first (a kernel compiled in the process loads Numba's
+    registries, scipy.linalg among them)."""
     names = tmp_path / "modules.json"
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
-    done = subprocess.run([sys.executable, "-c", WRAPPER, str(names), *map(str, args)],
-                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
+    for _ in range(2):
+        done = subprocess.run([sys.executable, "-c", WRAPPER, str(names), *map(str, args)],
+                              capture_output=True, text=True, cwd=tmp_path, env=env,
+                              timeout=300)
     assert done.returncode == 0, done.stderr
     result = json.loads(names.read_text())
     assert result["code"] == 0, done.stderr
@@ -104,15 +108,36 @@ def test_run_without_plots_opens_no_dataset(tmp_path, sod_deck):
     assert loaded(modules, HEAVY) == []
 
 
-def test_scipy_stays_importable_after_a_kernel_call(tmp_path):
-    """The CPU target loads without SciPy's BLAS, and SciPy still imports afterwards."""
-    script = ("from emuscl import jit; jit.load_target_without_blas(); "
+def test_cached_kernels_load_without_numbas_target_and_new_kernels_still_compile(tmp_path):
+    """The command's cached kernels load without Numba's registries (nor SciPy's BLAS);
+    a kernel compiled afterwards gets them, np.dot with the BLAS included."""
+    script = ("import sys; from emuscl import kernel_loading; "
+              "assert kernel_loading.load_cached_kernels_only(); "
               "from emuscl.deck import load_deck; load_deck(r'%s'); "
-              "import scipy.linalg, numba.np.arraymath as a; print(a._HAVE_BLAS, "
+              "print('numba.np.arraymath' in sys.modules, 'scipy.linalg' in sys.modules); "
+              "import numba, numpy as np; dot = numba.njit(lambda a: np.dot(a, a)); "
+              "import scipy.linalg; print(dot(np.ones(3)), "
               "scipy.linalg.solve([[2.0]], [4.0])[0])" % RIEMANN_DECK)
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
     done = subprocess.run([sys.executable, "-W", "ignore", "-c", script], capture_output=True,
                           text=True, env=env, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["False", "2.0"]
+    assert done.stdout.split() == ["False", "False", "3.0", "2.0"]
+
+
+def test_each_kernel_cache_directory_is_checked_once():
+    """Numba's check that a cache directory is writable runs once per directory, not once
+    per kernel, for the command's kernel modules."""
+    script = ("from emuscl import kernel_loading as k; assert k.load_cached_kernels_only(); "
+              "calls = []; check = k._numba_ensure_cache_path; "
+              "k._numba_ensure_cache_path = lambda self: (calls.append(1), check(self)); "
+              "import emuscl.scheme.driver; "
+              "print(len(calls), len(k._writable_cache_paths))")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
+    done = subprocess.run([sys.executable, "-W", "ignore", "-c", script], capture_output=True,
+                          text=True, env=env, timeout=300)
+    assert done.returncode == 0, done.stderr
+    calls, directories = map(int, done.stdout.split())
+    assert calls == directories >= 2  # emuscl/, scheme/ ...: for some 200 kernels
