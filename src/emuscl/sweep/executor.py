@@ -48,6 +48,22 @@ RETRIES = 2
 #: default serves it on every interface).
 LOOPBACK_DASHBOARD = "127.0.0.1:0"
 
+#: Dask settings of the embedded cluster besides :data:`RETRIES`: its periodic
+#: housekeeping made slower, which on an idle cluster costs about 50 ms of CPU per second
+#: in each worker and as much in this process (the scheduler and the nannies) -- CPU taken
+#: from the cases on a machine with few cores. The workers' statistical profiler (the
+#: dashboard's "Profile" page) is off, the event-loop health check runs every second
+#: instead of every 20 ms, the system monitor (the dashboard's CPU and memory plots)
+#: every 5 s instead of 0.5 s, and the memory monitors (a worker's spilling and pausing,
+#: its nanny's restart of a worker past 95 % of its memory limit) every 0.5 s instead of
+#: 0.1 s: a worker that grows past its limit is stopped up to 0.5 s later.
+EMBEDDED_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "500ms",
+}
+
 #: The address schemes of Dask's encrypted, authenticated connections.
 TLS_PROTOCOLS = ("tls", "wss")
 
@@ -59,7 +75,9 @@ def local_client(workers: int | None = None, **cluster_options):
     One worker process per core by default (``workers``), one thread each, nannies that
     restart killed workers, the dashboard on a free port (no fixed 8787: several
     clusters may run at once) of the loopback interface, as the scheduler and the workers
-    (docs/security.md); its scheduler allows each task :data:`RETRIES` worker deaths.
+    (docs/security.md); its scheduler allows each task :data:`RETRIES` worker deaths, and
+    its housekeeping runs less often (:data:`EMBEDDED_CLUSTER_CONFIG`: Dask settings of
+    this process while the client is open, as a restarted worker takes them then).
     ``cluster_options`` go to ``LocalCluster``.
     """
     import logging
@@ -71,13 +89,16 @@ def local_client(workers: int | None = None, **cluster_options):
     options = dict(n_workers=n, threads_per_worker=1, processes=True,
                    dashboard_address=LOOPBACK_DASHBOARD, silence_logs=logging.ERROR)
     options.update(cluster_options)
-    with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES}):
+    # set while the cluster lives: a nanny starts a worker again after a death with the
+    # configuration of this process at that time
+    with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES,
+                          **EMBEDDED_CLUSTER_CONFIG}):
         cluster = LocalCluster(**options)
-    try:
-        with Client(cluster) as client:
-            yield client
-    finally:
-        cluster.close()
+        try:
+            with Client(cluster) as client:
+                yield client
+        finally:
+            cluster.close()
 
 
 def tls_security(ca_file: str | None = None, cert: str | None = None,
@@ -251,11 +272,7 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, 
             run_file = result.pop("run_file", None)
             if keep is not None and run_file is not None:
                 write_atomic(_kept_path(keep, sweep, case), run_file)
-            record = {"key": case.key, "index": case.index,
-                      "overrides": [[k, v] for k, v in case.overrides.items()],
-                      "status": result["status"], "error": result["error"],
-                      "metrics": {n: result["metrics"].get(n, math.nan) for n in names},
-                      "transient": transient or bool(result.get("timed_out"))}
+            record = case_record(case, result, names, transient)
             manifest.append(record)
             records[case.index] = record
             if bar is not None:
@@ -268,6 +285,16 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, 
             client.cancel(list(pending))
         if bar is not None:
             bar.close()
+
+
+def case_record(case: Case, result: dict, names, transient: bool = False) -> dict:
+    """The manifest record of ``case`` from its task's ``result`` (metrics ``names``);
+    ``transient``: lost with its worker (a timed-out case is transient too)."""
+    return {"key": case.key, "index": case.index,
+            "overrides": [[k, v] for k, v in case.overrides.items()],
+            "status": result["status"], "error": result["error"],
+            "metrics": {n: result["metrics"].get(n, math.nan) for n in names},
+            "transient": transient or bool(result.get("timed_out"))}
 
 
 def _kept_path(keep: Path, sweep: Sweep, case: Case) -> Path:
