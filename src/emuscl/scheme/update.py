@@ -11,7 +11,7 @@ import math
 
 from numba import njit, prange
 
-from ..eos import cell_pressure, gas_energy, gas_isentropic_pressure, gas_pressure
+from ..eos import cell_pressure, gas_energy, gas_isentropic_pressure
 from ..jit import INLINE, JIT, loop_kernels
 from ..deviator import solid_stress_update
 from ..materials import GAS, PHASE, SOLID
@@ -102,9 +102,6 @@ def update_cell(params, cell_f, cell_i, node_f, j, dt, flags, geometry):
         # the average of a fan into vacuum would add half its velocity variance to e
         P_new = gas_isentropic_pressure(params, row, V_old, cell_f[C_P, j], V_new)
         E_new = gas_energy(params, row, V_new, u_new, P_new)
-        tau_new = 0.0
-    elif phase == GAS:  # (5.6), as cell_pressure, without its call
-        P_new = gas_pressure(params, row, V_new, u_new, E_new)
         tau_new = 0.0
     elif geometry == GEOMETRY_PLANAR or phase != SOLID:
         P_new, tau_new = cell_pressure(params, row, V_old, cell_f[C_TAU, j], V_new, u_new,
