@@ -31,12 +31,16 @@ sys.path.insert(0, str(HERE.parent / "src"))
 
 import peers  # noqa: E402  (the Sod deck)
 
+#: The CFL of ``--step-rule godunov`` (peers.py's).
+GODUNOV_CFL = 0.8
 KERNELS = ("nodes", "ends", "time step", "damage", "update", "slopes+faces", "diagnostics")
 
 
-def profile(n: int, steps: int, threads: int, prerun: int | None = None) -> dict:
+def profile(n: int, steps: int, threads: int, prerun: int | None = None,
+            step_rule: str = "paper") -> dict:
     """Mean ns per cell-update of each kernel over ``steps`` steps of Sod at ``n`` cells,
-    after ``prerun`` steps (default: towards t = 0.1, at most 6,000 steps)."""
+    after ``prerun`` steps (default: towards t = 0.1, at most 6,000 steps); ``step_rule``
+    "paper" (CFL 0.9) or "godunov" (CFL 0.8), as ``benchmarks/peers.py`` runs them."""
     os.environ["EMUSCL_THREADS"] = str(threads)
     import numba
 
@@ -46,7 +50,7 @@ def profile(n: int, steps: int, threads: int, prerun: int | None = None) -> dict
     from emuscl.scheme.timestep import choose_time_step
     from emuscl.simulation import Simulation
 
-    problem = peers.sod_problem(n)
+    problem = peers.sod_problem(n, step_rule, peers.CFL if step_rule == "paper" else GODUNOV_CFL)
     sim = Simulation(problem)
     if prerun is None:
         prerun = max(1, min(int(0.585 * n), 6000))  # t <= 0.1
@@ -115,11 +119,13 @@ def main(argv=None) -> int:
     parser.add_argument("--threads", type=int, default=1, help="threads (default 1)")
     parser.add_argument("--prerun", type=int, default=None,
                         help="steps before the timed ones (default: towards t = 0.1, at most 6,000)")
+    parser.add_argument("--step-rule", choices=("paper", "godunov"), default="paper",
+                        help=f"paper (CFL {peers.CFL}) or godunov (CFL {GODUNOV_CFL})")
     parser.add_argument("--quick", action="store_true", help="400 cells, 20 steps")
     args = parser.parse_args(argv)
     n, steps = (400, 20) if args.quick else (args.n, args.steps)
-    result = profile(n, steps, args.threads, args.prerun)
-    print(f"Sod, {result['n']} cells, {result['steps']} steps from t = {result['t_start']:.4f} "
+    result = profile(n, steps, args.threads, args.prerun, args.step_rule)
+    print(f"Sod ({args.step_rule} rule), {result['n']} cells, {result['steps']} steps from t = {result['t_start']:.4f} "
           f"to {result['t']:.4f}, {result['threads']} thread(s); "
           f"{result['iterations']:.3f} wave-curve evaluations per node solve")
     for name in KERNELS:

@@ -47,6 +47,9 @@ from .scheme.timestep import STEP_RULES
 from .xt_record import RECORD_GROUP, XtRecorder
 
 CHUNK_SECONDS = 0.1  # the loop returns to Python (frames, signals, limits) about this often
+#: The queued step rows go to the file this often (wall time), or once this many queue.
+HISTORY_WRITE_SECONDS = 1.0
+HISTORY_QUEUE_ROWS = 64 * STEP_BUFFER
 #: A chunk of at most this many steps has its step times checked in Python (cheaper
 #: than numpy's there).
 FEW_STEPS = 16
@@ -646,10 +649,11 @@ class Simulation:
 
     def _flush_steps(self, writer, buffer, filled, t_start=0.0, *, force: bool = False):
         """Queue the step rows of a chunk that started at ``t_start`` and write the queue
-        (and the new events) when due: ``CHUNK_SECONDS`` of wall time after the last
-        write, at ``STEP_BUFFER`` rows, or ``force`` (before a frame, a checkpoint or a
-        failure report, and at the end), so that the short chunks ending on the x-t
-        record's steps cost no file write each.
+        (and the new events) when due: ``HISTORY_WRITE_SECONDS`` of wall time after the
+        last write, at ``HISTORY_QUEUE_ROWS`` rows, or ``force`` (before a frame, a
+        checkpoint or a failure report, and at the end), so that neither the chunks
+        (every ``CHUNK_SECONDS``) nor the short ones ending on the x-t record's steps cost
+        a file write each.
 
         ``t_step`` indexes the histories' time axis, so it must increase strictly: a step
         whose dt is below the resolution of t (t + dt == t) is a numerical failure."""
@@ -659,8 +663,8 @@ class Simulation:
             self._pending_rows += filled
         now = time.perf_counter()
         if not self._pending_rows or not (
-                force or self._pending_rows >= STEP_BUFFER
-                or now - self._steps_written_wall >= CHUNK_SECONDS):
+                force or self._pending_rows >= HISTORY_QUEUE_ROWS
+                or now - self._steps_written_wall >= HISTORY_WRITE_SECONDS):
             return
         rows = np.concatenate(self._pending_steps)
         self._pending_steps, self._pending_rows = [], 0

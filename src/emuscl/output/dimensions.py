@@ -6,7 +6,8 @@ variable on that dimension is created, which makes laying out a run file's schem
 quadratic in its number of variables. In a file emuscl creates, every variable on an
 unlimited dimension is created at the scale's length and grown together with it
 (:class:`~emuscl.output.RunWriter` and the canonical copy resize the scale and its
-variables in one go), so the scale's own length is the same answer;
+variables in one go; a named group, :func:`emuscl.output.groups.create_group`, is
+written whole), so the scale's own length is the same answer;
 :func:`size_by_scale` makes a group's dimensions answer so. The file's bytes do not
 change: only what h5netcdf reads to find the sizes does.
 """

@@ -19,6 +19,7 @@ import h5netcdf
 import h5py
 import numpy as np
 
+from .dimensions import size_by_scale
 from .reader import check_exists, open_error, open_for_reading
 from .schema import COMPLETE_ATTR, attr_type, attr_value, check_name, is_complete, python_value
 
@@ -165,17 +166,19 @@ def create_group(nc, name: str, content: GroupContent, flush: Callable[[], None]
     g = nc.create_group(name)
     g.attrs[COMPLETE_ATTR] = np.int8(0)
     g.dimensions = content.dims
+    size_by_scale(g)
     for key, value in content.scalars.items():
         g.attrs[key] = value
+    h5group = nc._h5file[name]
     for key, arr in content.arrays.items():
         dtype = h5py.string_dtype() if arr.dtype.kind == "U" else arr.dtype
         var = g.create_variable(key, content.var_dims[key], dtype)
         if key in content.units:
             var.attrs["units"] = str(content.units[key])
-        var[...] = _stored(arr)
+        h5group[key][...] = _stored(arr)  # what the variable's own write does, one lookup
     nc.flush()
     flush()
-    nc._h5file[name].attrs.modify(COMPLETE_ATTR, np.int8(1))
+    h5group.attrs.modify(COMPLETE_ATTR, np.int8(1))
     flush()
 
 
