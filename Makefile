@@ -13,8 +13,11 @@ main: $(VENV)/.installed-main
 	mkdir -p out
 	$(BIN)/emuscl run examples/explosion_steel_water_gas.toml -o out/explosion.nc --plots out/explosion_plots
 
+# The suite runs on TEST_WORKERS processes (pytest-xdist), each test file on one of them.
+TEST_WORKERS ?= 2
+
 test: $(VENV)/.installed-test
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 $(BIN)/python:
 	@test -n "$(PYTHON)" || { echo "emuscl needs python3.11 (or python3 >= 3.11) on PATH" >&2; exit 1; }

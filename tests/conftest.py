@@ -11,6 +11,17 @@ from hypothesis import settings
 settings.register_profile("emuscl", derandomize=True)
 settings.load_profile("emuscl")
 
+
+def pytest_configure(config):
+    """Check Numba's caches of emuscl once, before pytest-xdist starts its workers: a
+    worker's first kernel call then finds the stamp current and never deletes caches
+    another worker is writing (:func:`emuscl.jit.ensure_fresh_cache`)."""
+    if not hasattr(config, "workerinput"):
+        from emuscl.jit import ensure_fresh_cache
+
+        ensure_fresh_cache()
+
+
 SOD = """
 title = "Sod"
 [run]

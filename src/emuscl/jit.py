@@ -178,6 +178,8 @@ def ensure_fresh_cache() -> None:
         for cache in list(_PACKAGE_ROOT.rglob("*.nbi")) + list(_PACKAGE_ROOT.rglob("*.nbc")):
             cache.unlink(missing_ok=True)
         stamp.parent.mkdir(exist_ok=True)
-        stamp.write_text(value)
+        partial = stamp.with_name(f"{stamp.name}.{os.getpid()}.tmp")
+        partial.write_text(value)
+        os.replace(partial, stamp)  # a concurrent reader sees the old stamp or the new
     except OSError:  # read-only install: Numba then caches elsewhere or not at all
         pass
