@@ -15,11 +15,20 @@ settings.load_profile("emuscl")
 def pytest_configure(config):
     """Check Numba's caches of emuscl once, before pytest-xdist starts its workers: a
     worker's first kernel call then finds the stamp current and never deletes caches
-    another worker is writing (:func:`emuscl.jit.ensure_fresh_cache`)."""
-    if not hasattr(config, "workerinput"):
-        from emuscl.jit import ensure_fresh_cache
+    another worker is writing (:func:`emuscl.jit.ensure_fresh_cache`). With workers
+    (``make test``) and caches emptied because kernel sources changed (or never
+    written: a fresh checkout), compile the scheme's kernels on both cores first
+    (:mod:`prewarm`)."""
+    if hasattr(config, "workerinput"):
+        return
+    from emuscl.jit import ensure_fresh_cache
 
-        ensure_fresh_cache()
+    cache_current = ensure_fresh_cache()
+    workers = getattr(config.option, "numprocesses", None)
+    if workers and config.option.dist != "no" and not cache_current:
+        import prewarm
+
+        prewarm.compile_kernels()
 
 
 SOD = """

@@ -151,8 +151,9 @@ def _kernel_source_digest(root: Path) -> str:
     return digest.hexdigest()
 
 
-def ensure_fresh_cache() -> None:
-    """Drop Numba's on-disk caches of emuscl when any kernel source changed.
+def ensure_fresh_cache() -> bool:
+    """Drop Numba's on-disk caches of emuscl when any kernel source changed; True when
+    the caches were current (or were checked before in this process).
 
     Numba keys a cached function on its own file only: a kernel that calls kernels of
     another module keeps its stale machine code when only the callee's file changes.
@@ -164,17 +165,17 @@ def ensure_fresh_cache() -> None:
     """
     global _cache_checked
     if _cache_checked:
-        return
+        return True
     _cache_checked = True
     if os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"):
-        return
+        return True
     if _target_without_blas:
         _load_target()
     stamp = _PACKAGE_ROOT / "__pycache__" / "emuscl-kernels.sha256"
     value = _kernel_source_digest(_PACKAGE_ROOT)
     try:
         if stamp.exists() and stamp.read_text() == value:
-            return
+            return True
         for cache in list(_PACKAGE_ROOT.rglob("*.nbi")) + list(_PACKAGE_ROOT.rglob("*.nbc")):
             cache.unlink(missing_ok=True)
         stamp.parent.mkdir(exist_ok=True)
@@ -183,3 +184,4 @@ def ensure_fresh_cache() -> None:
         os.replace(partial, stamp)  # a concurrent reader sees the old stamp or the new
     except OSError:  # read-only install: Numba then caches elsewhere or not at all
         pass
+    return False
