@@ -44,7 +44,8 @@ the Courant number max(|u| + c) dt / dx; at CFL 0.9 emuscl takes about 2.5 times
 steps for the same N. Cell-updates per second do not see this; the time to accuracy does.
 ``--step-rule godunov`` adds the rows "emuscl godunov 0.8": ``step_rule = "godunov"``,
 ``dt <= CFL dm / W``, at CFL 0.8 (half the paper's steps at equal CFL; docs/performance.md,
-"Step rule"), beside the paper's rule at 0.9.
+"Step rule"), beside the paper's rule at 0.9, and "emuscl godunov 0.8 + adaptive": the
+same with ``[run] limiter = "adaptive"`` (docs/theory.md, "The adaptive limiter").
 
 Targets (issue 18), for every emuscl row: PyClaw Roe's time to L1(rho) <= 2e-4 at least
 twice emuscl's; emuscl's cell-updates/s at 16,000 cells on one core at least PyClaw Roe's.
@@ -107,6 +108,7 @@ TARGET_RATE_RATIO = 1.0  # emuscl / PyClaw Roe cell-updates/s, at least
 
 EMUSCL = "emuscl"
 GODUNOV_CFL = 0.8  # emuscl's second row with --step-rule godunov
+ADAPTIVE = "adaptive"  # the limiter of emuscl's third row with --step-rule godunov
 ROE = "PyClaw Roe"
 HLLE = "PyClaw HLLE"
 
@@ -121,6 +123,7 @@ t_end = {t_end!r}
 cfl = {cfl!r}
 order = 2
 step_rule = "{step_rule}"
+limiter = "{limiter}"
 
 [boundary]
 left = {{ type = "transmissive" }}
@@ -236,27 +239,30 @@ def _left_side(xi, rho_k, u_k, p_k, p_star, u_star, g):
 # ------------------------------------------------------------------ the codes
 
 
-def sod_problem(n: int, step_rule: str = "paper", cfl: float = CFL):
+def sod_problem(n: int, step_rule: str = "paper", cfl: float = CFL, limiter: str = "paper"):
     """The emuscl deck: Sod on [0, 1], two air layers of n/2 cells, transmissive ends."""
     from emuscl.deck import parse_deck
 
     if n % 2:
         raise ValueError(f"N must be even (two layers of N/2 cells), got {n}")
     text = _SOD_DECK.format(n=n, half=n // 2, t_end=T_END, cfl=cfl, x0=X0, xd=X_DIAPHRAGM,
-                            x1=X1, step_rule=step_rule)
+                            x1=X1, step_rule=step_rule, limiter=limiter)
     return parse_deck(text, f"sod-{n} (benchmarks/peers.py)", Path.cwd())
 
 
-def emuscl_code(step_rule: str, cfl: float = CFL) -> str:
-    """The table's name of an emuscl row: "emuscl" for the paper's rule at CFL."""
-    return EMUSCL if step_rule == "paper" and cfl == CFL else f"emuscl {step_rule} {cfl:g}"
+def emuscl_code(step_rule: str, cfl: float = CFL, limiter: str = "paper") -> str:
+    """The table's name of an emuscl row: "emuscl" for the paper's rule at CFL and the
+    paper's limiter; another limiter is added as " + NAME"."""
+    code = EMUSCL if step_rule == "paper" and cfl == CFL else f"emuscl {step_rule} {cfl:g}"
+    return code if limiter == "paper" else f"{code} + {limiter}"
 
 
 class EmusclCase:
-    def __init__(self, n: int, step_rule: str = "paper", cfl: float = CFL):
+    def __init__(self, n: int, step_rule: str = "paper", cfl: float = CFL,
+                 limiter: str = "paper"):
         self.n = n
-        self.code = emuscl_code(step_rule, cfl)
-        self.problem = sod_problem(n, step_rule, cfl)
+        self.code = emuscl_code(step_rule, cfl, limiter)
+        self.problem = sod_problem(n, step_rule, cfl, limiter)
 
     def warm_up(self) -> dict:
         """One run through riemann_errors: compiles (or loads) the kernels, gives L1."""
@@ -354,8 +360,8 @@ class PyclawCase:
         return wall, cpu, int(claw.solver.status["numsteps"])
 
 
-def make_cases(n: int, peer, rules=(("paper", CFL),)) -> list:
-    cases = [EmusclCase(n, rule, cfl) for rule, cfl in rules]
+def make_cases(n: int, peer, rules=(("paper", CFL, "paper"),)) -> list:
+    cases = [EmusclCase(n, rule, cfl, limiter) for rule, cfl, limiter in rules]
     pyclaw, riemann = peer[0], peer[1]
     if pyclaw is not None:
         cases.append(PyclawCase(n, pyclaw, riemann.euler_with_efix_1D, ROE))
@@ -554,7 +560,8 @@ def _markdown(heads, cells) -> str:
 def _header(report) -> str:
     peer = (f"clawpack {report['clawpack']}" if report["clawpack"]
             else f"PyClaw skipped ({report['skip_reason']})")
-    rules = ", ".join(f"{rule} at {cfl:g}" for rule, cfl in report["rules"])
+    rules = ", ".join(f"{rule} at {cfl:g}" + ("" if limiter == "paper" else f" + {limiter}")
+                      for rule, cfl, limiter in report["rules"])
     return (f"Sod's shock tube (gamma {GAMMA}, [0, 1], t = {T_END}, CFL {CFL}; emuscl's "
             f"step rules: {rules}); "
             f"{report['machine']}; Python {platform.python_version()}, numba "
@@ -623,7 +630,9 @@ def run(quick: bool = False, repeat: int | None = None, threads: int = 1,
         log(f"PyClaw not available ({reason}): its rows are skipped; {INSTALL_HINT}.")
     sizes = sizes or (QUICK_SIZES if quick else SIZES)
     search = search or (QUICK_SEARCH if quick else SEARCH)
-    rules = [("paper", CFL)] + ([("godunov", GODUNOV_CFL)] if step_rule == "godunov" else [])
+    rules = [("paper", CFL, "paper")]
+    if step_rule == "godunov":
+        rules += [("godunov", GODUNOV_CFL, "paper"), ("godunov", GODUNOV_CFL, ADAPTIVE)]
     repeat = repeat if repeat is not None else (1 if quick else 3)
     tolerance = tolerance if tolerance is not None else (QUICK_TOLERANCE if quick else TOLERANCE)
     try:
@@ -639,8 +648,9 @@ def run(quick: bool = False, repeat: int | None = None, threads: int = 1,
         log(f"N = {n:,}")
         report["rows"] += measure(make_cases(n, peer, rules), repeat, log=log)
     log(f"time to L1(rho) <= {tolerance:g} (N in {', '.join(f'{n:,}' for n in search)})")
-    makers = [(emuscl_code(rule, cfl), lambda n, rule=rule, cfl=cfl: EmusclCase(n, rule, cfl))
-              for rule, cfl in rules]
+    makers = [(emuscl_code(rule, cfl, limiter),
+               lambda n, rule=rule, cfl=cfl, limiter=limiter: EmusclCase(n, rule, cfl, limiter))
+              for rule, cfl, limiter in rules]
     if pyclaw is not None:
         makers += [(ROE, lambda n: PyclawCase(n, pyclaw, riemann.euler_with_efix_1D, ROE)),
                    (HLLE, lambda n: PyclawCase(n, pyclaw, riemann.euler_hlle_1D, HLLE))]
@@ -671,7 +681,8 @@ def main(argv=None) -> int:
     parser.add_argument("--no-write", action="store_true", help="write no Markdown file")
     parser.add_argument("--step-rule", choices=("paper", "godunov"), default="paper",
                         help=f"godunov: also emuscl with step_rule = \"godunov\" at cfl "
-                             f"{GODUNOV_CFL:g}, beside the paper's rule at {CFL:g}")
+                             f"{GODUNOV_CFL:g}, with the paper's limiter and with "
+                             f"limiter = \"{ADAPTIVE}\", beside the paper's rule at {CFL:g}")
     parser.add_argument("--search", type=lambda t: tuple(int(n) for n in t.split(",")),
                         default=None, metavar="N,N,...",
                         help="the sizes of the time to accuracy (default "

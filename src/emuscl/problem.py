@@ -62,6 +62,8 @@ class BoundaryKind(StrEnum):
 #: ``[run] step_rule`` values, in the order of their kernel codes
 #: (:data:`emuscl.scheme.timestep.STEP_RULES`).
 STEP_RULE_NAMES = ("paper", "godunov")
+#: ``[run] limiter`` values (:data:`emuscl.scheme.limiter.LIMITERS`).
+LIMITER_NAMES = ("paper", "adaptive")
 #: The largest cfl of the Godunov step rule without a warning on a deck with a gas: above
 #: it a velocity ripple behind a gas shock (> 1 % on Sod at 0.9, 3-4 % at 1.0) does not
 #: shrink with N (docs/performance.md, "Step rule"). Solids and water stay clean to 1.0.
@@ -227,6 +229,7 @@ class Problem:
     max_wall: float | None = None  # the deck's run.max_wall, s
     gravity: float = 0.0  # the deck's run.gravity, m/s^2 along x
     step_rule: str = "paper"  # the deck's run.step_rule: a key of STEP_RULE_NAMES
+    limiter: str = "paper"  # the deck's run.limiter: one of LIMITER_NAMES
     geometry: str = "planar"  # the deck's run.geometry: a key of GEOMETRY_EXPONENTS
 
     @property
@@ -260,10 +263,15 @@ class Problem:
                 "more behind gas shocks that does not shrink with N (docs/performance.md)")
 
     def with_run(self, order: int | None = None, cfl: float | None = None,
-                 step_rule: str | None = None) -> "Problem":
-        """A copy with the order, CFL number and/or step rule replaced (``--order``,
-        ``--cfl``, ``--step-rule``)."""
+                 step_rule: str | None = None, limiter: str | None = None) -> "Problem":
+        """A copy with the order, CFL number, step rule and/or limiter replaced
+        (``--order``, ``--cfl``, ``--step-rule``, ``--limiter``)."""
         changes: dict[str, Any] = {}
+        if limiter is not None:
+            if limiter not in LIMITER_NAMES:
+                raise InputError(f"{self.deck_path or 'deck'}: run.limiter: must be one of "
+                                 f"{', '.join(LIMITER_NAMES)} (got {limiter!r})")
+            changes["limiter"] = limiter
         if step_rule is not None:
             if step_rule not in STEP_RULE_NAMES:
                 raise InputError(f"{self.deck_path or 'deck'}: run.step_rule: must be one of "

@@ -34,7 +34,7 @@ from .problem import (
 )
 from .scheme.diagnostics import cell_output
 from .scheme.grid import (
-    BC_NAMES, BK_GEOMETRY, GEOMETRY_NAMES, GEOMETRY_PLANAR, C_DM, C_P, C_TAU, C_TAU_TZ, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, F_PL, F_PR, F_TL, F_TR,
+    BC_NAMES, BK_GEOMETRY, BK_LIMITER, GEOMETRY_NAMES, GEOMETRY_PLANAR, C_DM, C_P, C_TAU, C_TAU_TZ, C_U, C_V, CI_ROW, D_INDEX, D_WHAT, F_PL, F_PR, F_TL, F_TR,
     F_UL, F_UR, F_VL, F_VR, FAILED_NODE, N_DAMAGE, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
     STEP_DT_COLLAPSED,
     STEP_NONFINITE, STEP_OK, STEP_RIEMANN_FAILED, STEP_TANGLED, Grid, build_grid, unbond_nodes,
@@ -43,6 +43,7 @@ from .scheme import warmup
 from .scheme.driver import STEP_BUFFER, StepSettings, Workspace, advance_until
 from .scheme.run import REC_DT, REC_T
 from .run_control import CheckpointSchedule, Interrupted, StopFlag, progress_bar
+from .scheme.limiter import LIMITER_PAPER, LIMITERS
 from .scheme.timestep import STEP_RULES
 from .xt_record import RECORD_GROUP, XtRecorder
 
@@ -110,7 +111,7 @@ class Setup:
             np.concatenate(V), np.concatenate(u), np.concatenate(E), np.concatenate(P),
             x_left, [BC_NAMES[left.kind], BC_NAMES[right.kind]], _bc_table(left), _bc_table(right),
             tau=np.concatenate(tau), gravity=problem.gravity,
-            geometry=GEOMETRY_NAMES[problem.geometry])
+            geometry=GEOMETRY_NAMES[problem.geometry], limiter=LIMITERS[problem.limiter])
         self._open_gaps()
         unbond_nodes(self.grid, [first for (first, _), layer
                                  in zip(self.layer_nodes, problem.layers)
@@ -404,6 +405,7 @@ class Simulation:
                              phase=g.params[g.cell_i[CI_ROW], mats.PHASE].astype(np.int8)),
             attrs=dict(title=problem.title, deck=problem.deck_text, emuscl_version=package_version(),
                        order=problem.order, cfl=problem.cfl, step_rule=problem.step_rule,
+                       limiter=problem.limiter,
                        geometry=problem.geometry, t_end=problem.t_end, ref_density=problem.ref_density,
                        materials=_material_table(problem)),
             probe_names=[p.name for p in problem.probes],
@@ -421,7 +423,7 @@ class Simulation:
             n_steps=int(writer.n_steps), n_events=int(writer.n_events),
             order=int(self.problem.order), cfl=float(self.problem.cfl),
             step_rule=int(self.settings.step_rule), n_cells=int(g.n_cells),
-            geometry=int(g.bc_kind[BK_GEOMETRY])))
+            geometry=int(g.bc_kind[BK_GEOMETRY]), limiter=int(g.bc_kind[BK_LIMITER])))
         self._write_xt_record(writer)
         self._last_checkpoint_wall = time.perf_counter()
 
@@ -439,10 +441,11 @@ class Simulation:
         if (int(ckpt["n_cells"]) != g.n_cells or int(ckpt["order"]) != self.problem.order
                 or float(ckpt["cfl"]) != self.problem.cfl
                 or int(ckpt.get("step_rule", STEP_RULES["paper"])) != self.settings.step_rule
-                or int(ckpt.get("geometry", GEOMETRY_PLANAR)) != int(g.bc_kind[BK_GEOMETRY])):
+                or int(ckpt.get("geometry", GEOMETRY_PLANAR)) != int(g.bc_kind[BK_GEOMETRY])
+                or int(ckpt.get("limiter", LIMITER_PAPER)) != int(g.bc_kind[BK_LIMITER])):
             raise InputError(f"{output}: --resume: the checkpoint was written with other "
-                             "settings (cells, order, cfl, step rule or geometry differ from "
-                             "this command's)")
+                             "settings (cells, order, cfl, step rule, limiter or geometry "
+                             "differ from this command's)")
         from .output import open_run
 
         with open_run(output) as stored:

@@ -65,6 +65,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--step-rule", choices=("paper", "godunov"),
                    help="the wave-speed bound of the step: paper = (5.10), dt <= cfl dr / "
                    "(2 max W); godunov = dt <= cfl dr / max W (overrides run.step_rule)")
+    p.add_argument("--limiter", choices=("paper", "adaptive"),
+                   help="the slope limiter: paper = van Leer's (5.8); adaptive = (5.8) with "
+                   "its bounds set by a gas cell's compression (overrides run.limiter)")
     p.add_argument("--geometry", choices=("planar", "cylindrical", "spherical"),
                    help="planar, cylindrical or spherical symmetry; x is the radius off "
                    "planar (overrides run.geometry)")
@@ -121,7 +124,8 @@ def _run(args, output: Path, selection=None) -> int:
     if args.refine:
         problem = problem.with_refine(args.refine)
     problem = problem.with_run(order=args.order, cfl=args.cfl,
-                               step_rule=getattr(args, "step_rule", None))
+                               step_rule=getattr(args, "step_rule", None),
+                               limiter=getattr(args, "limiter", None))
     schedule = None
     if args.checkpoint_every:
         schedule = CheckpointSchedule.parse(args.checkpoint_every)

@@ -165,6 +165,13 @@ class RunModel(_Model):
         "dt <= cfl dr / (2 max W); \"godunov\" = dt <= cfl dr / max(|W_i+|, |W_(i+1)-|), "
         "no wave crosses a whole slab within the step (below)",
     )
+    limiter: Literal["paper", "adaptive"] = _f(
+        "paper",
+        description="the slope limiter: \"paper\" = van Leer's (5.8) on u, P and a gas's V; "
+        "\"adaptive\" = in a gas cell the bounds 2|dR| of (5.8) become |dR| for u where the "
+        "raw velocity slope (5.2c) compresses the cell and 4|dR| for u, P and V where it "
+        "expands it (below)",
+    )
     geometry: Literal["planar", "cylindrical", "spherical"] = _f(
         "planar",
         description="the symmetry: planar (slabs), cylindrical or spherical (x is the "

@@ -449,6 +449,7 @@ def _resolve(deck: DeckModel, src: str, base_dir: Path, deck_text: str) -> Probl
         cfl=float(run.cfl),
         order=int(run.order),
         step_rule=str(run.step_rule),
+        limiter=str(run.limiter),
         frames=frames,
         ref_density=float(run.ref_density),
         vacuum_epsilon=float(run.vacuum_epsilon),

@@ -179,10 +179,12 @@ FAILED_NODE, FAILED_CELL = 0, 1
 E_NODE, E_KIND, E_CAUSE, E_T = range(4)
 N_EVENT_COLUMNS = 4
 
-# Slots of ``Grid.bc_kind``: the left and right boundary kinds (``BC_*``) and the
-# geometry code (``GEOMETRY_*``), the integers every step kernel needs besides the grid.
-BK_LEFT, BK_RIGHT, BK_GEOMETRY = range(3)
-N_BC_KIND = 3
+# Slots of ``Grid.bc_kind``: the left and right boundary kinds (``BC_*``), the
+# geometry code (``GEOMETRY_*``) and the slope limiter
+# (:data:`emuscl.scheme.limiter.LIMITERS`), the integers every step kernel needs besides
+# the grid.
+BK_LEFT, BK_RIGHT, BK_GEOMETRY, BK_LIMITER = range(4)
+N_BC_KIND = 4
 # Geometry codes: the area exponent n of A(x) = x^n (docs/theory.md, "Cylindrical and
 # spherical symmetry"); ``[run] geometry`` names them.
 GEOMETRY_PLANAR, GEOMETRY_CYLINDRICAL, GEOMETRY_SPHERICAL = 0, 1, 2
@@ -211,7 +213,7 @@ class Grid:
     cell_i: np.ndarray
     node_f: np.ndarray
     node_i: np.ndarray
-    bc_kind: np.ndarray  # (N_BC_KIND,) int64: left, right boundary kind, geometry (BK_*)
+    bc_kind: np.ndarray  # (N_BC_KIND,) int64: left, right boundary kind, geometry, limiter (BK_*)
     bc_left: np.ndarray  # (n, 2) table t, value (one row for a constant)
     bc_right: np.ndarray
 
@@ -229,7 +231,7 @@ class Grid:
             cell_i=np.zeros((N_CELL_I, n_cells), dtype=np.int64),
             node_f=node_f,
             node_i=np.zeros((N_NODE_I, n_cells + 1), dtype=np.int64),
-            bc_kind=np.array([BC_TRANSMISSIVE, BC_TRANSMISSIVE, GEOMETRY_PLANAR], dtype=np.int64),
+            bc_kind=np.array([BC_TRANSMISSIVE, BC_TRANSMISSIVE, GEOMETRY_PLANAR, 0], dtype=np.int64),
             bc_left=np.zeros((1, 2)),
             bc_right=np.zeros((1, 2)),
         )
@@ -241,7 +243,7 @@ class Grid:
 
 
 def build_grid(params, rows, layers, dm, V, u, E_or_none, P, x_left, bc_kind, bc_left, bc_right,
-               tau=None, gravity=0.0, geometry=GEOMETRY_PLANAR) -> Grid:
+               tau=None, gravity=0.0, geometry=GEOMETRY_PLANAR, limiter=0) -> Grid:
     """A grid from per-cell arrays (rows: material rows; layers: deck layer index).
 
     ``P`` is the cell pressure for solid and water; for gas cells ``E_or_none`` holds
@@ -251,7 +253,8 @@ def build_grid(params, rows, layers, dm, V, u, E_or_none, P, x_left, bc_kind, bc
     the EOS at (V, P, tau) (:func:`emuscl.mie_gruneisen.state_energy`). The paper's
     solid derives its tau from (V, P). ``gravity`` (m/s^2 along x) sets C_HG = g dm/2.
     ``geometry`` (``GEOMETRY_*``): off planar x is the radius and the nodes follow from
-    the cell volumes, x_(j+1)^(n+1) = x_j^(n+1) + (n+1) V_j dm_j."""
+    the cell volumes, x_(j+1)^(n+1) = x_j^(n+1) + (n+1) V_j dm_j. ``limiter``: the
+    slope limiter's code (:data:`emuscl.scheme.limiter.LIMITERS`, 0 the paper's)."""
     from ..eos import clipped_tau, gas_energy, gas_pressure
     from ..materials import GAS, PHASE, SOLID
     from ..mie_gruneisen import is_mie_gruneisen, state_energy
@@ -293,6 +296,7 @@ def build_grid(params, rows, layers, dm, V, u, E_or_none, P, x_left, bc_kind, bc
     grid.bc_kind[BK_LEFT] = bc_kind[0]
     grid.bc_kind[BK_RIGHT] = bc_kind[1]
     grid.bc_kind[BK_GEOMETRY] = geometry
+    grid.bc_kind[BK_LIMITER] = limiter
     grid.bc_left = np.ascontiguousarray(bc_left, dtype=float).reshape(-1, 2)
     grid.bc_right = np.ascontiguousarray(bc_right, dtype=float).reshape(-1, 2)
     return grid

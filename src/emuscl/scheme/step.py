@@ -48,9 +48,10 @@ from .fracture import (
 )
 from .geometry import area, border_velocity_source, node_sources, side_shear
 from .gasborder import beside_gas_border_cell, gas_border_faces
+from .limiter import LIMITER_ADAPTIVE, adaptive_bounds, bounded_van_leer
 from .mgcurve import curve_state, limit_volume
 from .grid import (
-    BC_PRESSURE, BK_GEOMETRY, BK_LEFT, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
+    BC_PRESSURE, BK_GEOMETRY, BK_LEFT, BK_LIMITER, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
     CI_ROW, D_INDEX, D_WHAT, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_TL, F_TR, F_UL, F_UR, F_VL, F_VR,
     FAILED_NODE, GEOMETRY_PLANAR, MARK_CLOSED, MARK_NONE, MARK_OPENED, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS,
     N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PS, N_PT, N_PV, N_USM,
@@ -427,9 +428,9 @@ def _van_leer(raw, back, forward):
 
 @njit(**INLINE)
 def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n, left_open,
-                    right_open, geometry):
+                    right_open, geometry, limiter):
     """:func:`_new_slopes` at cell j of n (``left_open``, ``right_open``: a pressure
-    boundary at that end)."""
+    boundary at that end; ``limiter``: a code of :data:`emuscl.scheme.limiter.LIMITERS`)."""
     node_f[N_XM, j] += node_f[N_AVG_U_MINUS, j] * dt
     node_f[N_XP, j] += node_f[N_AVG_U_PLUS, j] * dt
     if j == n - 1:
@@ -468,12 +469,19 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
             back_u, back_p, back_v = forward_u, forward_p, forward_v
         elif vac_right:
             forward_u, forward_p, forward_v = back_u, back_p, back_v
-        du = _van_leer(raw_u, back_u, forward_u)
-        dp = _van_leer(raw_p, back_p, forward_p)
-        dv = 0.0
-        if int(params[row, PHASE]) == GAS:
+        if limiter == LIMITER_ADAPTIVE and int(params[row, PHASE]) == GAS:
+            bound_u, bound = adaptive_bounds(raw_u)
             raw_v = node_f[N_AVG_V_MINUS, j + 1] - node_f[N_AVG_V_PLUS, j]
-            dv = _van_leer(raw_v, back_v, forward_v)
+            du = bounded_van_leer(raw_u, back_u, forward_u, bound_u)
+            dp = bounded_van_leer(raw_p, back_p, forward_p, bound)
+            dv = bounded_van_leer(raw_v, back_v, forward_v, bound)
+        else:
+            du = _van_leer(raw_u, back_u, forward_u)
+            dp = _van_leer(raw_p, back_p, forward_p)
+            dv = 0.0
+            if int(params[row, PHASE]) == GAS:
+                raw_v = node_f[N_AVG_V_MINUS, j + 1] - node_f[N_AVG_V_PLUS, j]
+                dv = _van_leer(raw_v, back_v, forward_v)
         V = cell_f[C_V, j]
         # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on
         # the cell's curve): a non-positive du needs no V_v
@@ -487,7 +495,8 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
 
 
 def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry, bc_kind):
-    """Slopes (5.2c) from the time-averaged node values, limited by (5.8) and (5.9)
+    """Slopes (5.2c) from the time-averaged node values, limited by (5.8) (or the
+    bounds of ``bc_kind[BK_LIMITER]``, :mod:`emuscl.scheme.limiter`) and (5.9)
     (order 2; order 1 keeps them zero except beside a gas border cell,
     :func:`emuscl.scheme.gasborder.beside_gas_border_cell`), then the next step's face states of every cell
     (:func:`cell_faces`); cell j also moves node j (5.7), the last cell node n too.
@@ -502,18 +511,19 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geomet
     n = cell_f.shape[1]
     left_open = bc_kind[BK_LEFT] == BC_PRESSURE
     right_open = bc_kind[BK_RIGHT] == BC_PRESSURE
+    limiter = bc_kind[BK_LIMITER]
     if geometry == GEOMETRY_PLANAR:
         for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
-                            left_open, right_open, GEOMETRY_PLANAR)
+                            left_open, right_open, GEOMETRY_PLANAR, limiter)
     else:
         for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
-                            left_open, right_open, geometry)
+                            left_open, right_open, geometry, limiter)
 
 
 new_slopes, new_slopes_parallel = loop_kernels(_new_slopes)

@@ -21,6 +21,7 @@ from ..riemann.solution import solve
 from ..scheme.driver import StepSettings, advance_to
 from ..scheme.grid import (BC_TRANSMISSIVE, C_DM, C_E, C_P, C_TAU, C_U, C_V, N_XM, NI_VAC,
                            STEP_OK, build_grid)
+from ..scheme.limiter import LIMITER_PAPER
 from ..scheme.timestep import STEP_RULE_PAPER
 from ..simulation import Simulation
 from .waves import MieGruneisenSimpleWave, smooth_wave
@@ -101,10 +102,11 @@ def observed_orders(n_cells, errors) -> list[float]:
 
 
 def smooth_errors(case: str, n_cells: int, order: int, cfl: float = 0.8,
-                  step_rule: int = STEP_RULE_PAPER) -> dict:
+                  step_rule: int = STEP_RULE_PAPER, limiter: int = LIMITER_PAPER) -> dict:
     """Run the smooth simple wave of ``case`` on ``n_cells`` and return L1 errors of the
     cell averages of V and u (in mass, integrated over x-length 1 m of domain).
-    ``step_rule``: :data:`emuscl.scheme.timestep.STEP_RULE_PAPER` or ``STEP_RULE_GODUNOV``."""
+    ``step_rule``: :data:`emuscl.scheme.timestep.STEP_RULE_PAPER` or ``STEP_RULE_GODUNOV``;
+    ``limiter``: a code of :data:`emuscl.scheme.limiter.LIMITERS`."""
     wave = smooth_wave(case)
     mu_edges = np.linspace(0.0, wave.length, n_cells + 1)
     init = wave.cell_averages(mu_edges, 0.0)
@@ -112,7 +114,8 @@ def smooth_errors(case: str, n_cells: int, order: int, cfl: float = 0.8,
     zeros = np.zeros(n_cells, dtype=np.int64)
     grid = build_grid(wave.params, zeros, zeros.copy(), np.diff(mu_edges), init["V"], init["u"],
                       init["E"] if is_gas else None, init["P"], 0.0,
-                      [BC_TRANSMISSIVE, BC_TRANSMISSIVE], [[0.0, 0.0]], [[0.0, 0.0]])
+                      [BC_TRANSMISSIVE, BC_TRANSMISSIVE], [[0.0, 0.0]], [[0.0, 0.0]],
+                      limiter=limiter)
     if isinstance(wave, MieGruneisenSimpleWave):
         # the conserved energy averages; shear by Hooke and stress from the averages
         shear = -wave.params[0, SHEAR_G] * np.log(grid.cell_f[C_V] / wave.V_ref)
