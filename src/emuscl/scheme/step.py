@@ -48,7 +48,7 @@ from .fracture import (
 )
 from .geometry import area, border_velocity_source, node_sources, side_shear
 from .gasborder import beside_gas_border_cell, gas_border_faces
-from .limiter import LIMITER_ADAPTIVE, adaptive_bounds, bounded_van_leer
+from .limiter import LIMITER_ADAPTIVE, PAPER_BOUND, adaptive_bounds, bounded_van_leer
 from .mgcurve import curve_state, limit_volume
 from .grid import (
     BC_PRESSURE, BK_GEOMETRY, BK_LEFT, BK_LIMITER, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
@@ -417,13 +417,7 @@ accumulate_damage, accumulate_damage_parallel = loop_kernels(_accumulate_damage)
 @njit(**JIT)
 def _van_leer(raw, back, forward):
     """Van Leer's monotonicity algorithm (5.8)."""
-    if not (raw > 0.0 and back > 0.0 and forward > 0.0) and not (
-            raw < 0.0 and back < 0.0 and forward < 0.0):
-        return 0.0
-    magnitude = min(2.0 * abs(back), 2.0 * abs(forward))
-    if math.isfinite(raw):
-        magnitude = min(magnitude, abs(raw))
-    return magnitude if raw > 0.0 else -magnitude
+    return bounded_van_leer(raw, back, forward, PAPER_BOUND)
 
 
 @njit(**INLINE)
