@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import pytest
@@ -75,9 +76,13 @@ def test_sigterm_while_starting_is_one_line_and_130(deck, tmp_path):
 
 
 def _steps_written(path: Path, minimum: int) -> bool:
+    """The running file shows ``minimum`` step rows (a read in the middle of a write
+    warns that the file is still in progress and shows the intact rows)."""
     try:
-        with open_run(path) as ds:
-            return ds.sizes["t_step"] >= minimum
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            with open_run(path) as ds:
+                return ds.sizes["t_step"] >= minimum
     except Exception:
         return False
 
