@@ -71,6 +71,29 @@ state = {{ rho = 1.0, u = 2.0, p = 0.4 }}
 #: The deck texts by name.
 DECKS = {"sod": SOD, "toro123": TORO_123}
 
+#: Sod's shock tube with transmissive ends for ``str.format``: ``t_end``, ``cfl``, ``half``
+#: (cells per side) and ``run_lines`` (more ``[run]`` settings, one per line, or "").
+SOD_RUN_DECK = """
+title = "Sod"
+[run]
+t_end = {t_end}
+cfl = {cfl}
+{run_lines}
+[boundary]
+left = {{ type = "transmissive" }}
+right = {{ type = "transmissive" }}
+[[layers]]
+material = "air"
+x = [0.0, 0.5]
+cells = {half}
+state = {{ rho = 1.0, u = 0.0, p = 1.0 }}
+[[layers]]
+material = "air"
+x = [0.5, 1.0]
+cells = {half}
+state = {{ rho = 0.125, u = 0.0, p = 0.1 }}
+"""
+
 
 @pytest.fixture(scope="session")
 def decks() -> dict[str, str]:

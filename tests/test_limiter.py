@@ -21,27 +21,8 @@ from emuscl.scheme.timestep import STEP_RULES
 from emuscl.simulation import CheckpointSchedule, Simulation
 from emuscl.verify.norms import observed_orders, riemann_errors, smooth_errors
 
-SOD = """
-title = "Sod"
-[run]
-t_end = {t_end}
-cfl = {cfl}
-step_rule = "{rule}"
-{limiter}
-[boundary]
-left = {{ type = "transmissive" }}
-right = {{ type = "transmissive" }}
-[[layers]]
-material = "air"
-x = [0.0, 0.5]
-cells = {half}
-state = {{ rho = 1.0, u = 0.0, p = 1.0 }}
-[[layers]]
-material = "air"
-x = [0.5, 1.0]
-cells = {half}
-state = {{ rho = 0.125, u = 0.0, p = 0.1 }}
-"""
+from conftest import SOD_RUN_DECK
+
 
 STEEL = """
 title = "steel | steel, problem (I)"
@@ -69,9 +50,14 @@ def _line(limiter: str | None) -> str:
     return "" if limiter is None else f'limiter = "{limiter}"'
 
 
+def _sod_text(*, t_end: float, cfl: float, rule: str, limiter: str, half: int) -> str:
+    return SOD_RUN_DECK.format(t_end=t_end, cfl=cfl, half=half,
+                               run_lines=f'step_rule = "{rule}"\n{limiter}')
+
+
 def sod(limiter: str | None = None, half: int = 50, t_end: float = 0.2, cfl: float = 0.8,
         rule: str = "godunov", overrides=None):
-    text = SOD.format(t_end=t_end, cfl=cfl, rule=rule, limiter=_line(limiter), half=half)
+    text = _sod_text(t_end=t_end, cfl=cfl, rule=rule, limiter=_line(limiter), half=half)
     return parse_deck(text, "sod.toml", Path.cwd(), overrides=overrides)
 
 
@@ -149,7 +135,7 @@ def test_override_and_with_run():
 
 def test_bad_value_exits_2_with_one_line(tmp_path, capsys):
     deck = tmp_path / "bad.toml"
-    deck.write_text(SOD.format(t_end=0.2, cfl=0.8, rule="godunov",
+    deck.write_text(_sod_text(t_end=0.2, cfl=0.8, rule="godunov",
                                limiter='limiter = "superbee"', half=5))
     assert cli.main(["run", str(deck), "-o", str(tmp_path / "out.nc"), "--quiet"]) == BAD_INPUT
     err = capsys.readouterr().err.strip().splitlines()
@@ -161,7 +147,7 @@ def test_bad_value_exits_2_with_one_line(tmp_path, capsys):
 
 def test_cli_flag_reaches_the_run(tmp_path):
     deck = tmp_path / "sod.toml"
-    deck.write_text(SOD.format(t_end=0.05, cfl=0.8, rule="godunov", limiter="", half=20))
+    deck.write_text(_sod_text(t_end=0.05, cfl=0.8, rule="godunov", limiter="", half=20))
     outs = {}
     for name in ("paper", "adaptive"):
         outs[name] = tmp_path / f"{name}.nc"

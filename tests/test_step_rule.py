@@ -19,26 +19,8 @@ from emuscl.scheme.timestep import STEP_RULE_GODUNOV, STEP_RULE_PAPER, STEP_RULE
 from emuscl.simulation import CheckpointSchedule, Simulation
 from emuscl.verify.norms import riemann_errors
 
-SOD = """
-title = "Sod"
-[run]
-t_end = {t_end}
-cfl = {cfl}
-{rule}
-[boundary]
-left = {{ type = "transmissive" }}
-right = {{ type = "transmissive" }}
-[[layers]]
-material = "air"
-x = [0.0, 0.5]
-cells = {half}
-state = {{ rho = 1.0, u = 0.0, p = 1.0 }}
-[[layers]]
-material = "air"
-x = [0.5, 1.0]
-cells = {half}
-state = {{ rho = 0.125, u = 0.0, p = 0.1 }}
-"""
+from conftest import SOD_RUN_DECK
+
 
 STEEL = """
 title = "steel | steel, problem (I)"
@@ -62,7 +44,7 @@ state = { rho = 7755.74, u = 1000.0, p = -1.9e9 }
 def sod(rule: str | None = None, cfl: float = 0.9, half: int = 50, t_end: float = 0.2,
         overrides=None):
     line = "" if rule is None else f'step_rule = "{rule}"'
-    text = SOD.format(t_end=t_end, cfl=cfl, rule=line, half=half)
+    text = SOD_RUN_DECK.format(t_end=t_end, cfl=cfl, run_lines=line, half=half)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", InputWarning)
         return parse_deck(text, "sod.toml", Path.cwd(), overrides=overrides)
@@ -106,7 +88,7 @@ def test_dt_ratio_is_two_where_every_wave_speed_is_equal():
     exactly twice the paper's at the same cfl."""
     dts = {}
     for rule in ("paper", "godunov"):
-        text = SOD.format(t_end=0.2, cfl=0.7, rule="", half=20)
+        text = SOD_RUN_DECK.format(t_end=0.2, cfl=0.7, run_lines="", half=20)
         uniform = parse_deck(text.replace("rho = 0.125, u = 0.0, p = 0.1",
                                           "rho = 1.0, u = 0.0, p = 1.0"), "uniform.toml", Path.cwd())
         sim = Simulation(uniform)
@@ -137,7 +119,7 @@ def test_override_and_with_run():
 
 def test_bad_value_exits_2_with_one_line(tmp_path, capsys):
     deck = tmp_path / "bad.toml"
-    deck.write_text(SOD.format(t_end=0.2, cfl=0.9, rule='step_rule = "fast"', half=5))
+    deck.write_text(SOD_RUN_DECK.format(t_end=0.2, cfl=0.9, run_lines='step_rule = "fast"', half=5))
     assert cli.main(["run", str(deck), "-o", str(tmp_path / "out.nc"), "--quiet"]) == BAD_INPUT
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bad.toml" in err[0] and "step_rule" in err[0]
