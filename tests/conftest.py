@@ -68,6 +68,22 @@ cells = {n}
 state = {{ rho = 1.0, u = 2.0, p = 0.4 }}
 """
 
+def final_state(problem):
+    """(the chunk record, cell_f, node_f) of ``problem`` stepped to its t_end in the
+    compiled loop alone (no output; a deck's warnings silenced)."""
+    import warnings
+
+    from emuscl.errors import InputWarning
+    from emuscl.scheme.driver import advance_until
+    from emuscl.simulation import Simulation
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", InputWarning)
+        sim = Simulation(problem)
+    chunk = advance_until(sim.grid, sim.workspace, 0.0, problem.t_end, sim.settings)
+    return chunk, sim.grid.cell_f.copy(), sim.grid.node_f.copy()
+
+
 #: The deck texts by name.
 DECKS = {"sod": SOD, "toro123": TORO_123}
 

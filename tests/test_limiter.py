@@ -13,7 +13,6 @@ from emuscl import cli
 from emuscl.deck import parse_deck
 from emuscl.errors import BAD_INPUT, InputError, InputWarning
 from emuscl.problem import LIMITER_NAMES
-from emuscl.scheme.driver import advance_until
 from emuscl.scheme.limiter import (
     LIMITER_ADAPTIVE, LIMITER_PAPER, LIMITERS, adaptive_bounds, bounded_van_leer,
 )
@@ -21,7 +20,7 @@ from emuscl.scheme.timestep import STEP_RULES
 from emuscl.simulation import CheckpointSchedule, Simulation
 from emuscl.verify.norms import observed_orders, riemann_errors, smooth_errors
 
-from conftest import SOD_RUN_DECK
+from conftest import SOD_RUN_DECK, final_state
 
 
 STEEL = """
@@ -59,14 +58,6 @@ def sod(limiter: str | None = None, half: int = 50, t_end: float = 0.2, cfl: flo
         rule: str = "godunov", overrides=None):
     text = _sod_text(t_end=t_end, cfl=cfl, rule=rule, limiter=_line(limiter), half=half)
     return parse_deck(text, "sod.toml", Path.cwd(), overrides=overrides)
-
-
-def final_state(problem):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", InputWarning)
-        sim = Simulation(problem)
-    chunk = advance_until(sim.grid, sim.workspace, 0.0, problem.t_end, sim.settings)
-    return chunk, sim.grid.cell_f.copy(), sim.grid.node_f.copy()
 
 
 def test_names_match_the_kernel_codes():

@@ -19,7 +19,7 @@ from emuscl.scheme.timestep import STEP_RULE_GODUNOV, STEP_RULE_PAPER, STEP_RULE
 from emuscl.simulation import CheckpointSchedule, Simulation
 from emuscl.verify.norms import riemann_errors
 
-from conftest import SOD_RUN_DECK
+from conftest import SOD_RUN_DECK, final_state
 
 
 STEEL = """
@@ -48,14 +48,6 @@ def sod(rule: str | None = None, cfl: float = 0.9, half: int = 50, t_end: float 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", InputWarning)
         return parse_deck(text, "sod.toml", Path.cwd(), overrides=overrides)
-
-
-def final_state(problem):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", InputWarning)
-        sim = Simulation(problem)
-    chunk = advance_until(sim.grid, sim.workspace, 0.0, problem.t_end, sim.settings)
-    return chunk, sim.grid.cell_f.copy(), sim.grid.node_f.copy()
 
 
 def test_names_match_the_kernel_codes():
