@@ -99,12 +99,15 @@ def main(args) -> int:
 
 
 def _profile_selection(args):
-    """``--profiles`` checked before the run (a bad selection is exit 2, nothing run)."""
+    """``--profiles`` checked before the run (a bad selection is exit 2, nothing run);
+    None without ``--plots`` (the plot modules are not imported then)."""
     from ..errors import InputError
 
     text = getattr(args, "profiles", None)
-    if text is not None and not args.plots:
-        raise InputError("emuscl run: --profiles: only meaningful with --plots DIR")
+    if not args.plots:
+        if text is not None:
+            raise InputError("emuscl run: --profiles: only meaningful with --plots DIR")
+        return None
     from ..plot.runs import parse_profiles
 
     try:
