@@ -105,25 +105,29 @@ def test_run_without_plots_opens_no_dataset(tmp_path, sod_deck):
     modules = imported(tmp_path, "run", sod_deck, "-o", tmp_path / "sod.nc", "--quiet")
     assert (tmp_path / "sod.nc").is_file()
     assert "h5netcdf" in modules  # the file was written
-    assert loaded(modules, HEAVY) == []
+    assert loaded(modules, HEAVY + ("emuscl.plot",)) == []
 
 
 def test_cached_kernels_load_without_numbas_target_and_new_kernels_still_compile(tmp_path):
-    """The command's cached kernels load without Numba's registries (nor SciPy's BLAS);
-    a kernel compiled afterwards gets them, np.dot with the BLAS included."""
+    """The command's cached kernels load without Numba's registries (nor SciPy's BLAS)
+    and without the scan for Numba's extensions; a kernel compiled afterwards gets them,
+    np.dot with the BLAS included."""
     script = ("import sys; from emuscl import kernel_loading; "
               "assert kernel_loading.load_cached_kernels_only(); "
+              "from numba.core import entrypoints; "
               "from emuscl.deck import load_deck; load_deck(r'%s'); "
-              "print('numba.np.arraymath' in sys.modules, 'scipy.linalg' in sys.modules); "
+              "print('numba.np.arraymath' in sys.modules, 'scipy.linalg' in sys.modules, "
+              "entrypoints._already_initialized); "
               "import numba, numpy as np; dot = numba.njit(lambda a: np.dot(a, a)); "
               "import scipy.linalg; print(dot(np.ones(3)), "
-              "scipy.linalg.solve([[2.0]], [4.0])[0])" % RIEMANN_DECK)
+              "scipy.linalg.solve([[2.0]], [4.0])[0], entrypoints._already_initialized)"
+              % RIEMANN_DECK)
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
     done = subprocess.run([sys.executable, "-W", "ignore", "-c", script], capture_output=True,
                           text=True, env=env, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["False", "False", "3.0", "2.0"]
+    assert done.stdout.split() == ["False", "False", "False", "3.0", "2.0", "True"]
 
 
 def test_each_kernel_cache_directory_is_checked_once():

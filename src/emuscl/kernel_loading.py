@@ -13,7 +13,14 @@ directory is writable, by creating and deleting a temporary file there: a few hu
 times for the same few directories when an ``emuscl`` command imports its kernel
 modules. Here each directory is checked once per process.
 
-The ``emuscl`` command asks for both (:func:`load_cached_kernels_only`) for the
+Before the first call of each kernel Numba's dispatcher also initialises its extensions:
+it scans the entry points of every installed distribution for ``numba_extensions``,
+once per process. A cached kernel needs no extension; Numba's compiler initialises them
+itself when it refreshes the target, before any kernel is compiled
+(``CPUContext.load_additional_registries``). Here the dispatcher leaves that to the
+compiler.
+
+The ``emuscl`` command asks for all three (:func:`load_cached_kernels_only`) for the
 subcommands that run only emuscl's kernels, before it imports them; the library never
 does, as it changes how every cached kernel of the process loads.
 """
@@ -33,6 +40,9 @@ def _load_overload(self, sig, target_context):
         return self._load_overload(sig, target_context)
 
 
+#: The dispatcher's method that initialises Numba's extensions before a kernel's first call.
+_EXTENSION_HOOK = "_compilation_chain_init_hook"
+
 #: The cache directories found writable in this process.
 _writable_cache_paths: set[str] = set()
 #: Numba's own ``_CacheLocator.ensure_cache_path``, once replaced.
@@ -47,18 +57,26 @@ def _ensure_cache_path_once(self):
         _writable_cache_paths.add(path)
 
 
+def _extensions_left_to_the_compiler(self):
+    """``numba.core.dispatcher._DispatcherBase._compilation_chain_init_hook`` that leaves
+    the extensions' initialisation to the compiler's refresh of the target."""
+
+
 def load_cached_kernels_only() -> bool:
     """Have Numba load every cached kernel of this process without refreshing its CPU
-    target, and check each cache directory once. Returns False, changing nothing, when
-    Numba's cache does not have the methods this relies on (:data:`_CACHE_METHODS`); the
-    caller then loads the target as before (:func:`emuscl.jit.load_target_without_blas`).
+    target, check each cache directory once, and initialise Numba's extensions only to
+    compile a kernel. Returns False, changing nothing, when Numba's cache does not have
+    the methods this relies on (:data:`_CACHE_METHODS`); the caller then loads the target
+    as before (:func:`emuscl.jit.load_target_without_blas`).
     """
     global _numba_ensure_cache_path
-    from numba.core import caching
+    from numba.core import caching, dispatcher
 
     if not all(hasattr(caching.Cache, name) for name in _CACHE_METHODS):
         return False
     caching.Cache.load_overload = _load_overload
+    if hasattr(dispatcher._DispatcherBase, _EXTENSION_HOOK):
+        setattr(dispatcher._DispatcherBase, _EXTENSION_HOOK, _extensions_left_to_the_compiler)
     locator = getattr(caching, "_CacheLocator", None)
     ensure = getattr(locator, "ensure_cache_path", None)
     if ensure is not None and ensure is not _ensure_cache_path_once:
