@@ -60,7 +60,36 @@ def test_dimensions_sized_by_scale_leave_the_bytes_unchanged(tmp_path, monkeypat
 
     monkeypatch.setattr(writer, "size_by_scale", lambda group: None)
     monkeypatch.setattr(repair, "size_by_scale", lambda group: None)
+    monkeypatch.setattr(repair, "look_up_once", lambda group: None)
     assert _write(tmp_path / "h5netcdf.nc") == fast
+
+
+def test_a_scale_replaced_by_its_coordinate_variable_is_looked_up_again(tmp_path):
+    import h5netcdf
+
+    with h5netcdf.File(tmp_path / "d.nc", "w") as nc:
+        nc.dimensions = {"t": None, "n": 3}
+        dimensions.size_by_scale(nc)
+        dim = nc.dimensions["t"]
+        scale = dim._h5ds
+        assert dim._h5ds is scale  # opened once
+        nc.create_variable("t", ("t",), "f8")
+        nc.create_variable("v", ("t", "n"), "f8")
+        assert isinstance(nc.variables["v"], dimensions._LookedUpOnceVariable)
+        assert dim._h5ds == nc._h5file["t"] != scale
+        assert int(dim._h5ds.attrs["_Netcdf4Dimid"]) == int(dim._dimid)
+
+
+def test_a_copied_files_objects_are_looked_up_once(tmp_path):
+    import h5netcdf
+
+    _write(tmp_path / "run.nc")
+    with h5netcdf.File(tmp_path / "run.nc", "r") as nc:
+        dimensions.look_up_once(nc)
+        var = nc.variables["rho"]
+        assert var._h5ds is var._h5ds
+        assert var.dimensions == ("time", "cell")
+        assert nc.dimensions["time"].size == var.shape[0] == 3
 
 
 @pytest.mark.parametrize("unlimited", [True, False])

@@ -19,7 +19,7 @@ import h5py
 import numpy as np
 
 from ..errors import InputError, OutputError
-from .dimensions import size_by_scale
+from .dimensions import look_up_once, size_by_scale
 from .io_errors import (
     IO_ERRORS, abandon, errno_of, handle_identity, io_failure, path_identity, replaced,
 )
@@ -52,6 +52,7 @@ def _copy_group(src, dst, limits: Mapping[str, int] | None = None) -> None:
     data go through the h5py datasets underneath (h5netcdf's ``shape`` is slow).
     ``limits`` caps the length of unlimited dimensions; incomplete groups are dropped.
     """
+    look_up_once(src)
     dst_attrs = dst.attrs  # each ``.attrs`` looks the HDF5 object up again
     for k, v in src.attrs.items():
         dst_attrs[k] = v
