@@ -8,10 +8,10 @@ machine code and needs none of that, only Numba's runtime (NRT, for the kernels 
 allocate arrays). A kernel that has to be compiled (not in the cache, or stale) is
 compiled as usual: Numba's compiler refreshes the target itself first.
 
-Each cached kernel (``njit`` with ``cache=True``) also checks, when it is decorated, that its cache
-directory is writable, by creating and deleting a temporary file there: a few hundred
-times for the same few directories when an ``emuscl`` command imports its kernel
-modules. Here each directory is checked once per process.
+Each cached kernel (``njit`` with ``cache=True``) also checks, when it is decorated,
+that its cache directory is writable, by creating and deleting a temporary file there: a
+few hundred times for the same few directories when an ``emuscl`` command imports its
+kernel modules. Here each directory is checked once per process.
 
 Before the first call of each kernel Numba's dispatcher also initialises its extensions:
 it scans the entry points of every installed distribution for ``numba_extensions``,
