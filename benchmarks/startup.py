@@ -217,8 +217,10 @@ What a command loads:
   kernel is machine code and needs only Numba's runtime: `emuscl riemann`, `run` and
   `deck` load their cached kernels with the runtime initialised and no refresh
   (`emuscl.kernel_loading`); a kernel that has to be compiled gets the refresh from
-  Numba's compiler. The library itself does not do this (it changes every cached load of
-  the process). With a Numba whose cache lacks the private methods this needs, the
+  Numba's compiler. Nor do they scan the entry points of every installed distribution
+  for Numba's extensions before a kernel's first call: the compiler initialises the
+  extensions when it refreshes the target, before any kernel is compiled. The library
+  itself does not do this (it changes every cached load of the process). With a Numba whose cache lacks the private methods this needs, the
   target loads as before, with `scipy.linalg` hidden (`emuscl.jit.load_target_without_blas`:
   emuscl's kernels use no BLAS). `import numba` still imports the top-level `scipy`
   package.
@@ -227,8 +229,8 @@ What a command loads:
   is not imported).
 - `emuscl run` without `--plots` writes the file through h5netcdf and does not open it
   again as an xarray Dataset (`Simulation.run(dataset=False)`): no xarray, pandas, pint
-  or dask; `emuscl deck --check` imports no output writer (`emuscl.output` imports its
-  submodules on use).
+  or dask, and without `--plots` no plot module either; `emuscl deck --check` imports no
+  output writer (`emuscl.output` imports its submodules on use).
 - `emuscl riemann`, `run` and `deck`, run as a command, end the process once done (exit
   handlers run, streams flushed) without the interpreter's teardown of every imported
   module, Numba's and LLVM's included (`emuscl.cli._end_process`).
@@ -239,7 +241,10 @@ What a command loads:
   dimensions of the file being created answer their sizes from their own scales
   (`emuscl.output.dimensions`): h5netcdf sizes an unlimited dimension by opening every
   variable attached to it, once per new variable (quadratic in the ~70 variables of a
-  run file, twice). The file's bytes are the same (`tests/test_output_dimensions.py`).
+  run file, twice); and the variables and dimensions of the file being created, and of
+  the file being copied, open their HDF5 dataset once instead of at every use (h5netcdf
+  looks it up by path each time). The file's bytes are the same
+  (`tests/test_output_dimensions.py`).
 - `tests/test_startup.py` checks which libraries each of these commands imports.
 
 What is left (the phase table): numpy and `import numba` are about half of `emuscl
@@ -257,10 +262,10 @@ kernel module is imported (by hand, the Mie-Grueneisen examples
 `copper_symmetric_impact.toml` and `pyko_test1_al_cu.toml` gave the same JSON that way
 too; that the Python kernels give the compiled ones' bits is not guaranteed in
 general). `emuscl run` adds the
-scheme's kernels and the output file: what h5netcdf still spends on its per-variable
-lookups of the HDF5 objects (every attribute, scale attachment and dimension id opens
-the dataset again), left as it is (writing the schema with h5py alone would have to
-repeat h5netcdf's layout byte for byte).
+scheme's kernels and the output file: what h5netcdf still spends on laying out the
+schema twice (the writer's and the canonical copy's: each attribute, scale attachment
+and group lookup is an HDF5 call of its own), left as it is (writing the schema with
+h5py alone would have to repeat h5netcdf's layout byte for byte).
 """
 
 
