@@ -70,10 +70,12 @@ def load_cached_kernels_only() -> bool:
     as before (:func:`emuscl.jit.load_target_without_blas`).
     """
     global _numba_ensure_cache_path
-    from numba.core import caching, dispatcher
+    from numba.core import caching
 
     if not all(hasattr(caching.Cache, name) for name in _CACHE_METHODS):
         return False
+    from numba.core import dispatcher
+
     caching.Cache.load_overload = _load_overload
     if hasattr(dispatcher._DispatcherBase, _EXTENSION_HOOK):
         setattr(dispatcher._DispatcherBase, _EXTENSION_HOOK, _extensions_left_to_the_compiler)
