@@ -8,6 +8,13 @@ each timed from Python (the call overhead, a few microseconds, is included):
     python benchmarks/profile_step.py                 # 16,000 cells, one thread
     python benchmarks/profile_step.py -n 100000 --threads 2
     python benchmarks/profile_step.py --quick         # tiny (a smoke test)
+    python benchmarks/profile_step.py --deck examples/explosion_steel_water_gas.toml \
+        --prerun 6000 --steps 300                     # any deck: the flagship
+
+With ``--deck`` the timed steps start after ``--prerun`` steps of that deck (``-n`` and
+``--step-rule`` are the deck's own), and the gas-border faces of an open vacuum
+(:func:`emuscl.scheme.gasborder.gas_border_faces`) are timed with the ends; the timed
+steps must take no crack or vacuum event (the loop stops with an error if one fails).
 
 The kernels are the passes of a step: the node solves with their GRP derivatives and
 (5.10) bound, the two end nodes, the (5.11)/(5.12) check that stores the time averages,
@@ -37,23 +44,30 @@ KERNELS = ("nodes", "ends", "time step", "damage", "update", "slopes+faces", "di
 
 
 def profile(n: int, steps: int, threads: int, prerun: int | None = None,
-            step_rule: str = "paper") -> dict:
+            step_rule: str = "paper", deck: str | None = None) -> dict:
     """Mean ns per cell-update of each kernel over ``steps`` steps of Sod at ``n`` cells,
     after ``prerun`` steps (default: towards t = 0.1, at most 6,000 steps); ``step_rule``
-    "paper" (CFL 0.9) or "godunov" (CFL 0.8), as ``benchmarks/peers.py`` runs them."""
+    "paper" (CFL 0.9) or "godunov" (CFL 0.8), as ``benchmarks/peers.py`` runs them; or
+    ``deck`` (a path) instead of Sod."""
     os.environ["EMUSCL_THREADS"] = str(threads)
     import numba
 
+    from emuscl.deck import load_deck
     from emuscl.scheme import step as S
+    from emuscl.scheme.gasborder import gas_border_faces
     from emuscl.scheme.diagnostics import step_diagnostics, step_diagnostics_parallel
     from emuscl.scheme.grid import N_FACE_ROWS, NI_ITER
     from emuscl.scheme.timestep import choose_time_step
     from emuscl.simulation import Simulation
 
-    problem = peers.sod_problem(n, step_rule, peers.CFL if step_rule == "paper" else GODUNOV_CFL)
+    if deck is None:
+        problem = peers.sod_problem(n, step_rule,
+                                    peers.CFL if step_rule == "paper" else GODUNOV_CFL)
+    else:
+        problem = load_deck(deck)
     sim = Simulation(problem)
     if prerun is None:
-        prerun = max(1, min(int(0.585 * n), 6000))  # t <= 0.1
+        prerun = 1 if deck else max(1, min(int(0.585 * n), 6000))  # Sod: t <= 0.1
     sim.run(None, progress=False, max_steps=max(1, prerun))
     t_start = sim.t
     numba.set_num_threads(threads)
@@ -85,9 +99,13 @@ def profile(n: int, steps: int, threads: int, prerun: int | None = None,
     iterations = 0
     for k in range(steps + 3):
         warm = k >= 3
+        timed("ends", gas_border_faces, g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, faces,
+              g.bc_kind)
         status, n_events, dt_nodes = timed("nodes", nodes, g.params, g.cell_f, g.cell_i,
                                            g.node_f, g.node_i, faces, problem.order, eps, cfl,
                                            rule, 1.0, events, diag, g.bc_kind[2])
+        if status != 0:
+            raise RuntimeError(f"step {k}: a node solve failed (status {status})")
         iterations += int(np.sum(g.node_i[NI_ITER, 1:-1])) if warm else 0
         for kind, table, sign in ((g.bc_kind[0], g.bc_left, 1.0), (g.bc_kind[1], g.bc_right, -1.0)):
             status, n_events = timed("ends", S.solve_boundary, g.params, g.cell_f, g.cell_i,
@@ -122,10 +140,13 @@ def main(argv=None) -> int:
     parser.add_argument("--step-rule", choices=("paper", "godunov"), default="paper",
                         help=f"paper (CFL {peers.CFL}) or godunov (CFL {GODUNOV_CFL})")
     parser.add_argument("--quick", action="store_true", help="400 cells, 20 steps")
+    parser.add_argument("--deck", default=None,
+                        help="a deck to profile instead of Sod (-n and --step-rule ignored)")
     args = parser.parse_args(argv)
     n, steps = (400, 20) if args.quick else (args.n, args.steps)
-    result = profile(n, steps, args.threads, args.prerun, args.step_rule)
-    print(f"Sod ({args.step_rule} rule), {result['n']} cells, {result['steps']} steps from t = {result['t_start']:.4f} "
+    result = profile(n, steps, args.threads, args.prerun, args.step_rule, args.deck)
+    what = Path(args.deck).name if args.deck else f"Sod ({args.step_rule} rule)"
+    print(f"{what}, {result['n']} cells, {result['steps']} steps from t = {result['t_start']:.4f} "
           f"to {result['t']:.4f}, {result['threads']} thread(s); "
           f"{result['iterations']:.3f} wave-curve evaluations per node solve")
     for name in KERNELS:

@@ -18,3 +18,13 @@ def test_benchmark_quick(script):
                           capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.strip()
+
+
+def test_profile_step_of_a_deck():
+    """``profile_step.py --deck``: the passes of any deck (here a solid with a vacuum)."""
+    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "profile_step.py"),
+                           "--deck", "examples/riemann_I.toml", "--prerun", "5", "--steps", "5"],
+                          capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.startswith("riemann_I.toml, ")
+    assert "nodes" in proc.stdout and "total" in proc.stdout
