@@ -240,7 +240,7 @@ def test_embedded_cluster_housekeeping_runs_less_often(client):
     """The embedded cluster's periodic work (executor.EMBEDDED_CLUSTER_CONFIG): no
     statistical profiler in the workers, the event-loop tick every second, the system
     monitor every 5 s, in the workers and in the scheduler; the memory monitors every
-    0.5 s."""
+    0.5 s; no active memory manager; the cluster's metadata synced every 10 s."""
     def callbacks(server):
         pcs = server.periodic_callbacks
         return pcs["tick"].callback_time, pcs["monitor"].callback_time, "profile" in pcs
@@ -253,6 +253,52 @@ def test_embedded_cluster_housekeeping_runs_less_often(client):
     assert set(memory.values()) == {500}
     assert client.run_on_scheduler(lambda dask_scheduler: callbacks(dask_scheduler)) == (
         1000, 5000, False)
+    # no active memory manager; the cluster object's metadata on the scheduler every 10 s
+    assert not any(name.startswith("amm") for name in client.run_on_scheduler(
+        lambda dask_scheduler: list(dask_scheduler.periodic_callbacks)))
+    assert client.cluster._sync_interval == 10
+
+
+class _RecordingClient:
+    """A client that records how tasks are submitted and passes everything on."""
+
+    def __init__(self, client):
+        self._client = client
+        self.calls = []
+
+    def map(self, func, *iterables, **kwargs):
+        self.calls.append(("map", func.__name__, len(iterables[0])))
+        return self._client.map(func, *iterables, **kwargs)
+
+    def submit(self, func, *args, **kwargs):
+        self.calls.append(("submit", func.__name__, 1))
+        return self._client.submit(func, *args, **kwargs)
+
+    def __getattr__(self, name):
+        return getattr(self._client, name)
+
+
+def test_cases_go_in_one_map_and_come_back_as_one_bytes_object(decks, client, reference,
+                                                                tmp_path):
+    """run_sweep sends every case in one Client.map (one message to the scheduler) of
+    run_case_packed, whose result is one bytes object (one frame for Dask, not a dict
+    sent item by item) holding run_case's dict; the result equals the reference sweep's."""
+    recording = _RecordingClient(client)
+    seen = []
+    ds = sw.run_sweep(decks / "grid.toml", tmp_path, client=recording, progress=False,
+                      on_result=lambda case, result: seen.append((case.index, result)))
+    assert recording.calls == [("map", "run_case_packed", 6)]
+    assert sorted(index for index, _ in seen) == list(range(6))
+    assert all(isinstance(result, dict) and result["status"] == "ok" for _, result in seen)
+    xr.testing.assert_identical(_without_run_time(ds), _without_run_time(reference))
+    spec = sw.load_sweep(decks / "grid.toml")
+    packed = sw.task.run_case_packed(spec.deck_text, spec.files, spec.cases[0].overrides,
+                                     ["step_count"], source=spec.deck_source)
+    assert isinstance(packed, bytes)
+    unpacked = sw.task.unpack_result(packed)
+    assert unpacked["status"] == "ok"
+    assert unpacked["metrics"]["step_count"] == float(
+        reference["step_count"].values.ravel()[0])
 
 
 def test_run_case_rewrites_only_the_run_file_it_returns(decks, monkeypatch):

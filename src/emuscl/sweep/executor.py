@@ -1,7 +1,9 @@
 """Running a sweep on Dask: clients, submission, faults, progress.
 
 One task, several executors (STYLE.md): :func:`run_sweep` submits
-:func:`emuscl.sweep.task.run_case` to a :class:`distributed.Client` -- an embedded
+:func:`emuscl.sweep.task.run_case` (as :func:`~emuscl.sweep.task.run_case_packed`, its
+result in one bytes object), every case in one :meth:`distributed.Client.map`, to a
+:class:`distributed.Client` -- an embedded
 :class:`distributed.LocalCluster` (the default: one single-threaded worker process per
 core), a cluster reached through ``--scheduler ADDRESS`` (e.g. a Slurm cluster started
 with dask-jobqueue; a ``tls://`` one with the certificates of :func:`tls_security`) -- and
@@ -39,7 +41,7 @@ from ..errors import InputError, one_line
 from .manifest import Manifest
 from .results import results_dataset, write_results
 from .spec import Case, Sweep, load_sweep
-from .task import run_case
+from .task import run_case_packed, unpack_result
 
 #: Allowed worker deaths per case on the embedded cluster (and ``retries`` of a task).
 RETRIES = 2
@@ -56,13 +58,20 @@ LOOPBACK_DASHBOARD = "127.0.0.1:0"
 #: instead of every 20 ms, the system monitor (the dashboard's CPU and memory plots)
 #: every 5 s instead of 0.5 s, and the memory monitors (a worker's spilling and pausing,
 #: its nanny's restart of a worker past 95 % of its memory limit) every 0.5 s instead of
-#: 0.1 s: a worker that grows past its limit is stopped up to 0.5 s later.
+#: 0.1 s: a worker that grows past its limit is stopped up to 0.5 s later. The active
+#: memory manager, which drops extra copies of results every 2 s (a sweep's results have
+#: one copy each), is off.
 EMBEDDED_CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
     "distributed.worker.memory.monitor-interval": "500ms",
+    "distributed.scheduler.active-memory-manager.start": False,
 }
+
+#: Seconds between the embedded cluster object's updates of its metadata on the
+#: scheduler (Dask's default: 1 s), which nothing in a sweep reads.
+CLUSTER_SYNC_INTERVAL = 10
 
 #: The address schemes of Dask's encrypted, authenticated connections.
 TLS_PROTOCOLS = ("tls", "wss")
@@ -87,7 +96,8 @@ def local_client(workers: int | None = None, **cluster_options):
 
     n = workers or _cores()
     options = dict(n_workers=n, threads_per_worker=1, processes=True,
-                   dashboard_address=LOOPBACK_DASHBOARD, silence_logs=logging.ERROR)
+                   dashboard_address=LOOPBACK_DASHBOARD, silence_logs=logging.ERROR,
+                   scheduler_sync_interval=CLUSTER_SYNC_INTERVAL)
     options.update(cluster_options)
     # set while the cluster lives: a nanny starts a worker again after a death with the
     # configuration of this process at that time
@@ -249,21 +259,22 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, 
         bar = tqdm(total=len(sweep.cases), initial=len(sweep.cases) - len(todo),
                    unit="case", desc="emuscl sweep", file=sys.stderr)
     names = sweep.metric_names
-    futures = {}
     pending = set()
     try:
-        for case in todo:
-            future = client.submit(run_case, sweep.deck_text, sweep.files, case.overrides,
-                                   names, source=sweep.deck_source, keep_run=keep is not None,
-                                   timeout=case_timeout, pure=False, retries=RETRIES)
-            futures[future] = case
-            pending.add(future)
-        for future in as_completed(list(futures)):
+        # one graph for all the cases, in their order: one message to the scheduler
+        submitted = client.map(run_case_packed, [sweep.deck_text] * len(todo),
+                               [sweep.files] * len(todo), [case.overrides for case in todo],
+                               [names] * len(todo), source=sweep.deck_source,
+                               keep_run=keep is not None, timeout=case_timeout, pure=False,
+                               retries=RETRIES)
+        futures = dict(zip(submitted, todo))
+        pending.update(submitted)
+        for future in as_completed(submitted):
             case = futures[future]
             pending.discard(future)
             transient = False
             try:
-                result = future.result()
+                result = unpack_result(future.result())
             except Exception as exc:  # KilledWorker, a lost scheduler, ...
                 result = {"status": "failed", "error": one_line(exc, with_type=True),
                           "metrics": {n: math.nan for n in names}, "run_file": None}

@@ -6,12 +6,18 @@ error, metrics, optionally the run file's bytes). Nothing in it refers to a path
 client can read, so it runs the same on every executor (:mod:`emuscl.sweep.executor`).
 A case that raises (a :class:`~emuscl.errors.NumericalFailure`, or any exception) comes
 back as ``status = "failed"`` with the message.
+
+A sweep submits :func:`run_case_packed`: the same call, its result pickled into one bytes
+object (:func:`unpack_result` turns it back). Dask sends a dict result item by item -- a
+size estimate of every entry, a pickle per metric -- in the worker and again in the
+client process; one bytes object is one frame.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import pickle
 import socket
 import tempfile
 import time
@@ -25,6 +31,11 @@ import numpy as np
 from ..analysis import compute_metrics
 from ..errors import InputWarning, one_line
 from .spec import _file_references
+
+
+#: The pickle protocol of :func:`run_case_packed`'s result: 5 is read by every Python
+#: emuscl supports, also when a worker runs a newer one than the client.
+RESULT_PICKLE_PROTOCOL = 5
 
 
 class CaseTimeout(Exception):
@@ -108,6 +119,19 @@ def run_case(deck_text: str, files: dict | str | os.PathLike, overrides: dict,
     result["task_time"] = time.perf_counter() - start
     result["task_cpu"] = time.thread_time() - start_cpu
     return result
+
+
+def run_case_packed(*args, **kwargs) -> bytes:
+    """:func:`run_case` with its result pickled (:data:`RESULT_PICKLE_PROTOCOL`): the task
+    a sweep submits (the arguments are :func:`run_case`'s)."""
+    return pickle.dumps(run_case(*args, **kwargs), protocol=RESULT_PICKLE_PROTOCOL)
+
+
+def unpack_result(data: bytes) -> dict:
+    """The result dict of :func:`run_case_packed`'s bytes ``data``. The bytes come from a
+    worker, as every Dask result does, and are unpickled as Dask would unpickle a dict:
+    trust them as far as the cluster (docs/security.md)."""
+    return pickle.loads(data)
 
 
 def _materialize(files: dict, root: Path) -> tuple[Path, dict]:
