@@ -180,11 +180,11 @@ E_NODE, E_KIND, E_CAUSE, E_T = range(4)
 N_EVENT_COLUMNS = 4
 
 # Slots of ``Grid.bc_kind``: the left and right boundary kinds (``BC_*``), the
-# geometry code (``GEOMETRY_*``) and the slope limiter
-# (:data:`emuscl.scheme.limiter.LIMITERS`), the integers every step kernel needs besides
-# the grid.
-BK_LEFT, BK_RIGHT, BK_GEOMETRY, BK_LIMITER = range(4)
-N_BC_KIND = 4
+# geometry code (``GEOMETRY_*``), the slope limiter
+# (:data:`emuscl.scheme.limiter.LIMITERS`) and 1 if any cell has gravity (C_HG != 0),
+# else 0, the integers every step kernel needs besides the grid.
+BK_LEFT, BK_RIGHT, BK_GEOMETRY, BK_LIMITER, BK_GRAVITY = range(5)
+N_BC_KIND = 5
 # Geometry codes: the area exponent n of A(x) = x^n (docs/theory.md, "Cylindrical and
 # spherical symmetry"); ``[run] geometry`` names them.
 GEOMETRY_PLANAR, GEOMETRY_CYLINDRICAL, GEOMETRY_SPHERICAL = 0, 1, 2
@@ -213,7 +213,7 @@ class Grid:
     cell_i: np.ndarray
     node_f: np.ndarray
     node_i: np.ndarray
-    bc_kind: np.ndarray  # (N_BC_KIND,) int64: left, right boundary kind, geometry, limiter (BK_*)
+    bc_kind: np.ndarray  # (N_BC_KIND,) int64: boundary kinds, geometry, limiter, gravity (BK_*)
     bc_left: np.ndarray  # (n, 2) table t, value (one row for a constant)
     bc_right: np.ndarray
 
@@ -231,7 +231,8 @@ class Grid:
             cell_i=np.zeros((N_CELL_I, n_cells), dtype=np.int64),
             node_f=node_f,
             node_i=np.zeros((N_NODE_I, n_cells + 1), dtype=np.int64),
-            bc_kind=np.array([BC_TRANSMISSIVE, BC_TRANSMISSIVE, GEOMETRY_PLANAR, 0], dtype=np.int64),
+            bc_kind=np.array([BC_TRANSMISSIVE, BC_TRANSMISSIVE, GEOMETRY_PLANAR, 0, 0],
+                             dtype=np.int64),
             bc_left=np.zeros((1, 2)),
             bc_right=np.zeros((1, 2)),
         )
@@ -297,6 +298,7 @@ def build_grid(params, rows, layers, dm, V, u, E_or_none, P, x_left, bc_kind, bc
     grid.bc_kind[BK_RIGHT] = bc_kind[1]
     grid.bc_kind[BK_GEOMETRY] = geometry
     grid.bc_kind[BK_LIMITER] = limiter
+    grid.bc_kind[BK_GRAVITY] = int(np.any(grid.cell_f[C_HG] != 0.0))
     grid.bc_left = np.ascontiguousarray(bc_left, dtype=float).reshape(-1, 2)
     grid.bc_right = np.ascontiguousarray(bc_right, dtype=float).reshape(-1, 2)
     return grid

@@ -51,7 +51,7 @@ from .gasborder import beside_gas_border_cell, gas_border_faces
 from .limiter import LIMITER_ADAPTIVE, PAPER_BOUND, adaptive_bounds, bounded_van_leer
 from .mgcurve import curve_state, limit_volume
 from .grid import (
-    BC_PRESSURE, BK_GEOMETRY, BK_LEFT, BK_LIMITER, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
+    BC_PRESSURE, BK_GEOMETRY, BK_GRAVITY, BK_LEFT, BK_LIMITER, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
     CI_ROW, D_INDEX, D_WHAT, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_TL, F_TR, F_UL, F_UR, F_VL, F_VR,
     FAILED_NODE, GEOMETRY_PLANAR, MARK_CLOSED, MARK_NONE, MARK_OPENED, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS,
     N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PS, N_PT, N_PV, N_USM,
@@ -110,25 +110,27 @@ def _mie_gruneisen_faces(params, row, V, P, tau, dP):
 
 
 @njit(**INLINE)
-def cell_faces(params, cell_f, cell_i, faces, j):
+def cell_faces(params, cell_f, cell_i, faces, j, plain):
     """Face states (5.2a,b) of cell j; a cell whose faces would leave its EOS falls back
-    to zero slopes."""
+    to zero slopes. ``plain`` True: the grid has no gravity and no Mie-Grueneisen cell
+    (:func:`is_plain_grid`), so C_HG is 0 and the faces' shear rows, read for
+    Mie-Grueneisen sides only, are left as they are."""
     row = cell_i[CI_ROW, j]
     V = cell_f[C_V, j]
     u = cell_f[C_U, j]
     P = cell_f[C_P, j]
-    tau = cell_f[C_TAU, j]
+    tau = 0.0 if plain else cell_f[C_TAU, j]
     dV = cell_f[C_SV, j]
     du = cell_f[C_SU, j]
     dP = cell_f[C_SP, j]
-    hg = cell_f[C_HG, j]
+    hg = 0.0 if plain else cell_f[C_HG, j]
     if hg != 0.0:  # the hydrostatic reconstruction (docs/theory.md, "Gravity")
         dP = dP + 2.0 * hg
     pl = P - 0.5 * dP
     pr = P + 0.5 * dP
     tl = tau
     tr = tau
-    if is_mie_gruneisen(params, row):
+    if not plain and is_mie_gruneisen(params, row):
         vl, tl, vr, tr, ok = _mie_gruneisen_faces(params, row, V, P, tau, dP)
     else:
         vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
@@ -145,8 +147,9 @@ def cell_faces(params, cell_f, cell_i, faces, j):
         tl = tau
         tr = tau
         du = 0.0
-    faces[F_TL, j] = tl
-    faces[F_TR, j] = tr
+    if not plain:
+        faces[F_TL, j] = tl
+        faces[F_TR, j] = tr
     faces[F_VL, j] = vl
     faces[F_UL, j] = u - 0.5 * du
     faces[F_PL, j] = pl
@@ -160,7 +163,7 @@ def _reconstruct_faces(params, cell_f, cell_i, faces):
     for j in prange(cell_f.shape[1]):
         if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
-        cell_faces(params, cell_f, cell_i, faces, j)
+        cell_faces(params, cell_f, cell_i, faces, j, False)
 
 
 reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
@@ -422,9 +425,10 @@ def _van_leer(raw, back, forward):
 
 @njit(**INLINE)
 def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n, left_open,
-                    right_open, geometry, limiter):
+                    right_open, geometry, limiter, plain):
     """:func:`_new_slopes` at cell j of n (``left_open``, ``right_open``: a pressure
-    boundary at that end; ``limiter``: a code of :data:`emuscl.scheme.limiter.LIMITERS`)."""
+    boundary at that end; ``limiter``: a code of :data:`emuscl.scheme.limiter.LIMITERS`;
+    ``plain``: as in :func:`cell_faces`)."""
     node_f[N_XM, j] += node_f[N_AVG_U_MINUS, j] * dt
     node_f[N_XP, j] += node_f[N_AVG_U_PLUS, j] * dt
     if j == n - 1:
@@ -454,7 +458,7 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
         forward_p = cell_f[C_P, ahead] - cell_f[C_P, j]
         back_v = cell_f[C_V, j] - cell_f[C_V, back]
         forward_v = cell_f[C_V, ahead] - cell_f[C_V, j]
-        hg = cell_f[C_HG, j]
+        hg = 0.0 if plain else cell_f[C_HG, j]
         if hg != 0.0:  # limit the departure from hydrostatic equilibrium
             raw_p -= 2.0 * hg
             back_p -= hg + cell_f[C_HG, back]
@@ -485,7 +489,20 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
         cell_f[C_SV, j] = dv
         cell_f[C_SU, j] = du
         cell_f[C_SP, j] = dp
-    cell_faces(params, cell_f, cell_i, faces, j)
+    cell_faces(params, cell_f, cell_i, faces, j, plain)
+
+
+@njit(**INLINE)
+def is_plain_grid(params, bc_kind):
+    """True for a grid without gravity (``bc_kind[BK_GRAVITY]`` 0: every C_HG is 0) and
+    without a Mie-Grueneisen material: what :func:`cell_faces` and :func:`new_cell_slopes`
+    need of such cells then folds out of their loop (docs/kernels.md, "Planar loops")."""
+    if bc_kind[BK_GRAVITY] != 0:
+        return False
+    for row in range(params.shape[0]):
+        if is_mie_gruneisen(params, row):
+            return False
+    return True
 
 
 def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry, bc_kind):
@@ -500,24 +517,31 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geomet
     boundary has no neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
     other neighbour for both sides (a one-sided limiter), and zero if it has none.
 
-    The planar loop is a copy of its own (:func:`new_cell_slopes` inlined with the
-    constant ``GEOMETRY_PLANAR``: docs/kernels.md, "Planar loops")."""
+    The planar loops are copies of their own (:func:`new_cell_slopes` inlined with the
+    constant ``GEOMETRY_PLANAR``), one of them for a grid without gravity and
+    Mie-Grueneisen cells (:func:`is_plain_grid`): docs/kernels.md, "Planar loops"."""
     n = cell_f.shape[1]
     left_open = bc_kind[BK_LEFT] == BC_PRESSURE
     right_open = bc_kind[BK_RIGHT] == BC_PRESSURE
     limiter = bc_kind[BK_LIMITER]
-    if geometry == GEOMETRY_PLANAR:
+    if geometry == GEOMETRY_PLANAR and is_plain_grid(params, bc_kind):
         for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
-                            left_open, right_open, GEOMETRY_PLANAR, limiter)
+                            left_open, right_open, GEOMETRY_PLANAR, limiter, True)
+    elif geometry == GEOMETRY_PLANAR:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
+                            left_open, right_open, GEOMETRY_PLANAR, limiter, False)
     else:
         for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
-                            left_open, right_open, geometry, limiter)
+                            left_open, right_open, geometry, limiter, False)
 
 
 new_slopes, new_slopes_parallel = loop_kernels(_new_slopes)

@@ -29,12 +29,15 @@ from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, PHASE
 from .fracture import contact_band
 from .grid import (
-    GEOMETRY_PLANAR, C_DM, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
+    GEOMETRY_PLANAR, C_DM, C_E, C_U, C_V, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
     N_AVG_V_PLUS, N_CM, N_CP, N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP,
     N_WM, N_WP, N_XM, N_XP, NI_VAC,
 )
 from .geometry import cell_ends, local_mass
-from .update import half_step_average, is_free_gas_border, updated_cell
+from .update import (
+    half_step_average, is_free_gas_border, planar_lambda, planar_weight, updated_cell,
+    updated_energy, updated_velocity, updated_volume,
+)
 
 MAX_REDUCTIONS = 60
 
@@ -117,27 +120,45 @@ def closing_time(node_f, node_i, i, dt, eps, band):
 def cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt, eps, geometry):
     """:func:`_violation` at cell j of n (and its left node; the last cell also its right
     one): (the closing time (5.12), inf if none, 1 if the cell breaks (5.11) or its
-    energy else 0)."""
+    energy else 0).
+
+    Only an open vacuum has a closing time, so the contact band is looked up there only;
+    planar, (5.1a) is checked first and (5.1b,c) only for a gas cell, the only phase
+    whose energy is checked (docs/kernels.md, "Planar loops")."""
     average_node(node_f, node_i, j, dt)
-    band = contact_band(params, cell_f, cell_i, node_i, j, eps)
-    shorter = closing_time(node_f, node_i, j, dt, eps, band)
+    shorter = math.inf
+    if node_i[NI_VAC, j] != 0:
+        band = contact_band(params, cell_f, cell_i, node_i, j, eps)
+        shorter = closing_time(node_f, node_i, j, dt, eps, band)
     if j == n - 1:
         average_node(node_f, node_i, n, dt)
         shorter = min(shorter, closing_time(node_f, node_i, n, dt, eps, eps))
     # node j + 1 may be averaged by another thread: recompute, do not read, its averages
     u_left = half_step_average(node_f[N_USP, j], node_f[N_UTP, j], dt)
     u_right = half_step_average(node_f[N_USM, j + 1], node_f[N_UTM, j + 1], dt)
-    p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
-    p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
     row = cell_i[CI_ROW, j]
-    V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
-                                       u_right, p_left, p_right)
-    if not V_new > 0.0:
-        return shorter, 1
-    if int(params[row, PHASE]) == GAS:
-        isentropic = is_free_gas_border(params, cell_i[CI_ROW, j], p_left, p_right)
-        if not isentropic and not E_new - 0.5 * u_new * u_new > 0.0:
+    if geometry == GEOMETRY_PLANAR:
+        lam = planar_lambda(cell_f, j, dt)
+        if not updated_volume(cell_f[C_V, j], lam, u_left, u_right) > 0.0:
             return shorter, 1
+        if int(params[row, PHASE]) != GAS:
+            return shorter, 0
+        p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
+        p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
+        weight = planar_weight(cell_f, j)
+        u_new = updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight)
+        E_new = updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right, weight)
+    else:
+        p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
+        p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
+        V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt,
+                                           u_left, u_right, p_left, p_right)
+        if not V_new > 0.0:
+            return shorter, 1
+        if int(params[row, PHASE]) != GAS:
+            return shorter, 0
+    if not is_free_gas_border(params, row, p_left, p_right) and not E_new - 0.5 * u_new * u_new > 0.0:
+        return shorter, 1
     return shorter, 0
 
 

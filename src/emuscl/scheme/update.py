@@ -65,14 +65,26 @@ def is_free_gas_border(params, row, p_left, p_right):
 
 
 @njit(**INLINE)
+def planar_lambda(cell_f, j, dt):
+    """dt/dm of cell j, the factor of the planar update (5.1)."""
+    return dt / cell_f[C_DM, j]
+
+
+@njit(**INLINE)
+def planar_weight(cell_f, j):
+    """The body force g dm of cell j in (5.1b,c) (``2 C_HG``, 0 without gravity)."""
+    return 2.0 * cell_f[C_HG, j]
+
+
+@njit(**INLINE)
 def updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left, u_right, p_left,
                  p_right):
     """(V, u, E) of cell j after the step: (5.1) planar, the area-weighted update of
     :func:`emuscl.scheme.geometry.geometric_update` off planar."""
     V = cell_f[C_V, j]
     if geometry == GEOMETRY_PLANAR:
-        lam = dt / cell_f[C_DM, j]
-        weight = 2.0 * cell_f[C_HG, j]
+        lam = planar_lambda(cell_f, j, dt)
+        weight = planar_weight(cell_f, j)
         return (updated_volume(V, lam, u_left, u_right),
                 updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight),
                 updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right, weight))
