@@ -46,7 +46,7 @@ def profile(n: int, steps: int, threads: int, prerun: int | None = None,
 
     from emuscl.scheme import step as S
     from emuscl.scheme.diagnostics import step_diagnostics, step_diagnostics_parallel
-    from emuscl.scheme.grid import N_FACE_ROWS, NI_ITER
+    from emuscl.scheme.grid import BK_GEOMETRY, BK_GRAVITY, N_FACE_ROWS, NI_ITER
     from emuscl.scheme.timestep import choose_time_step
     from emuscl.simulation import Simulation
 
@@ -94,10 +94,11 @@ def profile(n: int, steps: int, threads: int, prerun: int | None = None,
                                      g.node_f, g.node_i, faces, kind, table, t, eps, sign,
                                      problem.order, events, n_events, g.bc_kind[2])
         dt = timed("time step", choose_time_step, g.params, g.cell_f, g.cell_i, g.node_f,
-                   g.node_i, cfl, rule, dt_nodes, eps, thread_arg, g.bc_kind[2])
+                   g.node_i, cfl, rule, dt_nodes, eps, thread_arg, g.bc_kind[BK_GEOMETRY],
+                   g.bc_kind[BK_GRAVITY])
         timed("damage", damage, g.params, g.cell_f, g.cell_i, g.node_f, g.node_i, dt)
         status = timed("update", update, g.params, g.cell_f, g.cell_i, g.node_f, dt, diag,
-                       faces[0], g.bc_kind[2])
+                       g.bc_kind[BK_GEOMETRY], g.bc_kind[BK_GRAVITY])
         if status != 0 or not dt > 0.0:
             raise RuntimeError(f"step {k} failed (status {status}, dt {dt})")
         timed("slopes+faces", slopes, g.params, g.cell_f, g.cell_i, g.node_i, g.node_f, dt,

@@ -137,9 +137,8 @@ def test_update_past_the_hugoniot_limit_fails_the_step():
     node_f[gr.N_AVG_U_MINUS, 1] = 0.0
     dt = 0.9 * V  # V_new = V - 0.9 V: mu = 9 > mu_max = 2
     diag = np.zeros(gr.N_FAILURE_SLOTS, dtype=np.int64)
-    flags = np.zeros(1)
     before = grid.cell_f.copy()
-    status = update_cells(params, grid.cell_f, grid.cell_i, node_f, dt, diag, flags, 0)
+    status = update_cells(params, grid.cell_f, grid.cell_i, node_f, dt, diag, 0, 0)
     assert status == gr.STEP_NONFINITE
     assert diag[gr.D_INDEX] == 0 and diag[gr.D_WHAT] == gr.FAILED_CELL
     assert np.array_equal(grid.cell_f, before)

@@ -44,7 +44,7 @@ def air_cells(dm=(1.0, 1.0, 1.0)):
 
 def step(grid, dt_nodes=math.inf):
     return choose_time_step(grid.params, grid.cell_f, grid.cell_i, grid.node_f, grid.node_i,
-                            CFL, STEP_RULE_PAPER, dt_nodes, EPS, None, 0)
+                            CFL, STEP_RULE_PAPER, dt_nodes, EPS, None, 0, 0)
 
 
 def test_cfl_bound_is_5_10_for_one_slab_end():

@@ -171,22 +171,27 @@ reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
 
 @njit(**INLINE)
 def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order, eps, cfl,
-                        step_rule, dt_max, geometry):
+                        step_rule, dt_max, geometry, solids, mg):
     """:func:`_solve_interior_nodes` at node i: returns (1 if the node set NI_STATUS or
-    NI_EVENT else 0, the step bound (5.10) of its two slab ends, at most ``dt_max``)."""
+    NI_EVENT else 0, the step bound (5.10) of its two slab ends, at most ``dt_max``).
+
+    ``solids``, ``mg``: whether the grid has solid, and Mie-Grueneisen, materials
+    (:func:`grid_materials`); without, the node's crack state and its faces' shear
+    (read for Mie-Grueneisen sides only) are not read: the threshold (2.11) and the
+    contact band of fluids do not depend on them."""
     row_l = cell_i[CI_ROW, i - 1]
     row_r = cell_i[CI_ROW, i]
     vl = faces[F_VR, i - 1]
     ul = faces[F_UR, i - 1]
     pl = faces[F_PR, i - 1]
-    tl = faces[F_TR, i - 1]
+    tl = faces[F_TR, i - 1] if mg else 0.0
     vr = faces[F_VL, i]
     ur = faces[F_UL, i]
     pr = faces[F_PL, i]
-    tr = faces[F_TL, i]
-    p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
+    tr = faces[F_TL, i] if mg else 0.0
+    p_v = node_threshold(params, row_l, row_r, solids and node_i[NI_CRACKED, i] != 0)
     gap = node_f[N_XP, i] - node_f[N_XM, i]
-    band = contact_band(params, cell_f, cell_i, node_i, i, eps)
+    band = contact_band(params, cell_f, cell_i, node_i, i, eps) if solids else eps
     if band != eps and node_i[NI_VAC, i] == 0 and node_i[NI_TB, i] != TB_UNBONDED_OPENED:
         p_v = -contact_tension(params, cell_f, cell_i, i)  # the closed faces of a crack
     if node_f[N_PV, i] != p_v:  # a read is cheaper than a write that changes nothing
@@ -346,13 +351,14 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     constant ``GEOMETRY_PLANAR``: docs/kernels.md, "Planar loops")."""
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
     dt_cfl = dt_max
+    solids, mg = grid_materials(params)
     if geometry == GEOMETRY_PLANAR:
         for i in prange(1, node_f.shape[1] - 1):
             if i < 1:  # never (see emuscl.jit.loop_kernels)
                 continue
             mark, bound = solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i,
                                               order, eps, cfl, step_rule, dt_max,
-                                              GEOMETRY_PLANAR)
+                                              GEOMETRY_PLANAR, solids, mg)
             marked += mark
             dt_cfl = min(dt_cfl, bound)
     else:
@@ -360,7 +366,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             if i < 1:  # never (see emuscl.jit.loop_kernels)
                 continue
             mark, bound = solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i,
-                                              order, eps, cfl, step_rule, dt_max, geometry)
+                                              order, eps, cfl, step_rule, dt_max, geometry,
+                                              solids, mg)
             marked += mark
             dt_cfl = min(dt_cfl, bound)
     if marked == 0:
@@ -493,16 +500,22 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
 
 
 @njit(**INLINE)
+def grid_materials(params):
+    """(any solid material, any Mie-Grueneisen one) in the material table ``params``."""
+    solids = False
+    mg = False
+    for row in range(params.shape[0]):
+        solids = solids or int(params[row, PHASE]) == SOLID
+        mg = mg or is_mie_gruneisen(params, row)
+    return solids, mg
+
+
+@njit(**INLINE)
 def is_plain_grid(params, bc_kind):
     """True for a grid without gravity (``bc_kind[BK_GRAVITY]`` 0: every C_HG is 0) and
     without a Mie-Grueneisen material: what :func:`cell_faces` and :func:`new_cell_slopes`
     need of such cells then folds out of their loop (docs/kernels.md, "Planar loops")."""
-    if bc_kind[BK_GRAVITY] != 0:
-        return False
-    for row in range(params.shape[0]):
-        if is_mie_gruneisen(params, row):
-            return False
-    return True
+    return bc_kind[BK_GRAVITY] == 0 and not grid_materials(params)[1]
 
 
 def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry, bc_kind):
@@ -605,14 +618,13 @@ def finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_rig
         diag[D_WHAT] = FAILED_NODE
         return status, 0.0, n_events
     dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, step_rule, dt_nodes, eps,
-                          threads, geometry)
+                          threads, geometry, bc_kind[BK_GRAVITY])
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
     pick_loop(threads, accumulate_damage, accumulate_damage_parallel)(
         params, cell_f, cell_i, node_f, node_i, dt)
-    # the faces are rebuilt below: meanwhile their first row serves as the per-cell flags
     status = pick_loop(threads, update_cells, update_cells_parallel)(
-        params, cell_f, cell_i, node_f, dt, diag, faces[0], geometry)
+        params, cell_f, cell_i, node_f, dt, diag, geometry, bc_kind[BK_GRAVITY])
     if status != STEP_OK:
         return status, dt, n_events
     pick_loop(threads, new_slopes, new_slopes_parallel)(

@@ -117,10 +117,10 @@ def closing_time(node_f, node_i, i, dt, eps, band):
 
 
 @njit(**INLINE)
-def cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt, eps, geometry):
+def cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt, eps, geometry, gravity):
     """:func:`_violation` at cell j of n (and its left node; the last cell also its right
     one): (the closing time (5.12), inf if none, 1 if the cell breaks (5.11) or its
-    energy else 0).
+    energy else 0); ``gravity`` as in :func:`emuscl.scheme.update.updated_cell`.
 
     Only an open vacuum has a closing time, so the contact band is looked up there only;
     planar, (5.1a) is checked first and (5.1b,c) only for a gas cell, the only phase
@@ -145,14 +145,14 @@ def cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt, eps, geomet
             return shorter, 0
         p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
         p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
-        weight = planar_weight(cell_f, j)
+        weight = planar_weight(cell_f, j) if gravity else 0.0
         u_new = updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight)
         E_new = updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right, weight)
     else:
         p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
         p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
-        V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt,
-                                           u_left, u_right, p_left, p_right)
+        V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, gravity,
+                                           dt, u_left, u_right, p_left, p_right)
         if not V_new > 0.0:
             return shorter, 1
         if int(params[row, PHASE]) != GAS:
@@ -162,22 +162,30 @@ def cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt, eps, geomet
     return shorter, 0
 
 
-def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps, geometry):
+def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps, geometry, gravity):
     """0 if dt is admissible; otherwise a shorter candidate step (> 0) or -1 to halve.
     Stores every node's time averages at dt (:func:`average_node`).
 
-    Both reductions (a count and a minimum) are exact in any order. The planar loop is a
-    copy of its own (:func:`cell_violation` inlined with the constant ``GEOMETRY_PLANAR``:
-    docs/kernels.md, "Planar loops")."""
+    Both reductions (a count and a minimum) are exact in any order. The planar loops are
+    copies of their own (:func:`cell_violation` inlined with the constant
+    ``GEOMETRY_PLANAR``, one of them without gravity: docs/kernels.md, "Planar loops")."""
     shorter = dt
     bad = 0
     n = cell_f.shape[1]
-    if geometry == GEOMETRY_PLANAR:
+    if geometry == GEOMETRY_PLANAR and gravity == 0:
         for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             closing, broken = cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt,
-                                             eps, GEOMETRY_PLANAR)
+                                             eps, GEOMETRY_PLANAR, False)
+            shorter = min(shorter, closing)
+            bad += broken
+    elif geometry == GEOMETRY_PLANAR:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            closing, broken = cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt,
+                                             eps, GEOMETRY_PLANAR, True)
             shorter = min(shorter, closing)
             bad += broken
     else:
@@ -185,7 +193,7 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps, geometry):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             closing, broken = cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt,
-                                             eps, geometry)
+                                             eps, geometry, True)
             shorter = min(shorter, closing)
             bad += broken
     if bad > 0:
@@ -200,13 +208,15 @@ violation, violation_parallel = loop_kernels(_violation)
 
 @njit(**JIT)
 def choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, step_rule, dt_nodes, eps,
-                     threads, geometry):
+                     threads, geometry, gravity):
     """The step: (5.10) from ``dt_nodes`` (the interior nodes' bound, see
     :func:`cfl_bound`) and the domain's end nodes, then shortened until (5.11) and (5.12)
     hold exactly. Leaves the time averages at the returned step in ``node_f``.
 
     ``step_rule`` is ``STEP_RULE_PAPER`` or ``STEP_RULE_GODUNOV`` (:func:`cfl_bound`);
-    ``threads`` as in :func:`emuscl.scheme.step.advance`: None for the serial loops."""
+    ``threads`` as in :func:`emuscl.scheme.step.advance`: None for the serial loops;
+    ``geometry`` and ``gravity`` are ``Grid.bc_kind[BK_GEOMETRY]`` and
+    ``Grid.bc_kind[BK_GRAVITY]``."""
     n = cell_f.shape[1]
     dt = cfl_bound(dt_nodes, cfl, step_rule, cell_mass(cell_f, node_f, 0, geometry),
                    node_f[N_WP, 0])
@@ -214,7 +224,7 @@ def choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, step_rule, dt_
                    node_f[N_WM, n])
     for _ in range(MAX_REDUCTIONS):
         verdict = pick_loop(threads, violation, violation_parallel)(
-            params, cell_f, cell_i, node_f, node_i, dt, eps, geometry)
+            params, cell_f, cell_i, node_f, node_i, dt, eps, geometry, gravity)
         if verdict == 0.0:
             return dt
         if verdict < 0.0:

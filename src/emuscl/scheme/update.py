@@ -12,7 +12,7 @@ import math
 from numba import njit, prange
 
 from ..eos import cell_pressure, gas_energy, gas_isentropic_pressure
-from ..jit import INLINE, JIT, loop_kernels
+from ..jit import INLINE, loop_kernels
 from ..deviator import solid_stress_update
 from ..materials import GAS, PHASE, SOLID
 from .geometry import cell_ends, cell_hoop_strain, geometric_update, hoop_pressure
@@ -77,14 +77,15 @@ def planar_weight(cell_f, j):
 
 
 @njit(**INLINE)
-def updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left, u_right, p_left,
-                 p_right):
+def updated_cell(params, row, cell_f, node_f, j, geometry, gravity, dt, u_left, u_right,
+                 p_left, p_right):
     """(V, u, E) of cell j after the step: (5.1) planar, the area-weighted update of
-    :func:`emuscl.scheme.geometry.geometric_update` off planar."""
+    :func:`emuscl.scheme.geometry.geometric_update` off planar. ``gravity`` False: the
+    grid has none (``Grid.bc_kind[BK_GRAVITY]``), so C_HG is not read."""
     V = cell_f[C_V, j]
     if geometry == GEOMETRY_PLANAR:
         lam = planar_lambda(cell_f, j, dt)
-        weight = planar_weight(cell_f, j)
+        weight = planar_weight(cell_f, j) if gravity else 0.0
         return (updated_volume(V, lam, u_left, u_right),
                 updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight),
                 updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right, weight))
@@ -96,9 +97,9 @@ def updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left, u_right, 
 
 
 @njit(**INLINE)
-def update_cell(params, cell_f, cell_i, node_f, j, dt, flags, geometry):
+def update_cell(params, cell_f, cell_i, node_f, j, dt, geometry, gravity):
     """:func:`_update_cells` at cell j; returns 1 if the cell would leave its EOS (then
-    ``flags[j]`` is 1 and the cell is kept), else 0."""
+    it is kept), else 0."""
     row = cell_i[CI_ROW, j]
     u_left = node_f[N_AVG_U_PLUS, j]
     u_right = node_f[N_AVG_U_MINUS, j + 1]
@@ -106,8 +107,8 @@ def update_cell(params, cell_f, cell_i, node_f, j, dt, flags, geometry):
     p_right = node_f[N_AVG_P, j + 1]
     V_old = cell_f[C_V, j]
     tau_tz_new = 0.0
-    V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
-                                       u_right, p_left, p_right)
+    V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, gravity, dt,
+                                       u_left, u_right, p_left, p_right)
     phase = int(params[row, PHASE])
     if is_free_gas_border(params, row, p_left, p_right):
         # on the isentrope (3.19b), as water and solids: decoding e = E - u^2/2 from
@@ -124,20 +125,19 @@ def update_cell(params, cell_f, cell_i, node_f, j, dt, flags, geometry):
             params, row, V_old, cell_f[C_TAU, j], cell_f[C_TAU_TZ, j], V_new, u_new, E_new,
             cell_hoop_strain(dt, x_left, x_right, u_left, u_right), geometry)
     if not (V_new > 0.0 and math.isfinite(P_new) and math.isfinite(u_new)):
-        flags[j] = 1
         return 1
-    flags[j] = 0
     cell_f[C_V, j] = V_new
     cell_f[C_U, j] = u_new
     cell_f[C_E, j] = E_new
     cell_f[C_P, j] = P_new
-    cell_f[C_TAU, j] = tau_new
+    if phase == SOLID:  # a fluid's tau is 0 from the start (build_grid) and stays 0
+        cell_f[C_TAU, j] = tau_new
     if geometry == GEOMETRY_CYLINDRICAL:
         cell_f[C_TAU_TZ, j] = tau_tz_new
     return 0
 
 
-def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags, geometry):
+def _update_cells(params, cell_f, cell_i, node_f, dt, diag, geometry, gravity):
     """Conservative update (5.1) and cell pressures (5.4)-(5.6) (off planar the
     area-weighted update, :func:`updated_cell`); the nodes move (5.7) in
     the next pass (:func:`emuscl.scheme.step.new_slopes`), so that they stay where they
@@ -151,37 +151,37 @@ def _update_cells(params, cell_f, cell_i, node_f, dt, diag, flags, geometry):
     pressure follows the isentrope through its state at the step's start and E is
     reset to match (it loses the kinetic energy of its sub-cell velocity spread).
 
-    ``flags[j]`` becomes 1 where cell j would leave its EOS (that cell is kept); then
-    the first such cell is reported.
+    A cell that would leave its EOS is kept; the first such cell is reported (a minimum
+    over the cells, exact in any order). ``gravity``: ``Grid.bc_kind[BK_GRAVITY]``.
 
-    The planar loop is a copy of its own (:func:`update_cell` inlined with the constant
-    ``GEOMETRY_PLANAR``, so the compiler drops the geometric branches from it:
-    docs/kernels.md, "Planar loops")."""
-    failed = 0
-    if geometry == GEOMETRY_PLANAR:
-        for j in prange(cell_f.shape[1]):
+    The planar loops are copies of their own (:func:`update_cell` inlined with the
+    constant ``GEOMETRY_PLANAR``, so the compiler drops the geometric branches from them,
+    and one of them without gravity: docs/kernels.md, "Planar loops")."""
+    n = cell_f.shape[1]
+    first = n
+    if geometry == GEOMETRY_PLANAR and gravity == 0:
+        for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
-            failed += update_cell(params, cell_f, cell_i, node_f, j, dt, flags, GEOMETRY_PLANAR)
+            if update_cell(params, cell_f, cell_i, node_f, j, dt, GEOMETRY_PLANAR, False) != 0:
+                first = min(first, j)
+    elif geometry == GEOMETRY_PLANAR:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            if update_cell(params, cell_f, cell_i, node_f, j, dt, GEOMETRY_PLANAR, True) != 0:
+                first = min(first, j)
     else:
-        for j in prange(cell_f.shape[1]):
+        for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
-            failed += update_cell(params, cell_f, cell_i, node_f, j, dt, flags, geometry)
-    if failed > 0:
-        return _first_flagged(flags, diag)
+            if update_cell(params, cell_f, cell_i, node_f, j, dt, geometry, True) != 0:
+                first = min(first, j)
+    if first < n:
+        diag[D_INDEX] = first
+        diag[D_WHAT] = FAILED_CELL
+        return STEP_NONFINITE
     return STEP_OK
 
 
 update_cells, update_cells_parallel = loop_kernels(_update_cells)
-
-
-@njit(**JIT)
-def _first_flagged(flags, diag):
-    """Report the first cell that failed its update."""
-    for j in range(flags.shape[0]):
-        if flags[j] != 0:
-            diag[D_INDEX] = j
-            diag[D_WHAT] = FAILED_CELL
-            break
-    return STEP_NONFINITE
