@@ -92,11 +92,11 @@ def test_cell_faces_zero_slopes_when_a_face_leaves_the_eos():
     faces = np.zeros((gr.N_FACE_ROWS, 1))
     cell_f[gr.C_V, 0], cell_f[gr.C_P, 0], cell_f[gr.C_TAU, 0] = V, P, tau
     cell_f[gr.C_SP, 0], cell_f[gr.C_SU, 0] = 2e15, 10.0
-    cell_faces(params, cell_f, cell_i, faces, 0)
+    cell_faces(params, cell_f, cell_i, faces, 0, False)
     assert cell_f[gr.C_SP, 0] == 0.0 and cell_f[gr.C_SU, 0] == 0.0
     assert faces[gr.F_VL, 0] == V and faces[gr.F_PR, 0] == P
     cell_f[gr.C_SP, 0] = 1e8
-    cell_faces(params, cell_f, cell_i, faces, 0)
+    cell_faces(params, cell_f, cell_i, faces, 0, False)
     assert faces[gr.F_PR, 0] == P + 5e7 and faces[gr.F_VR, 0] < V < faces[gr.F_VL, 0]
     assert faces[gr.F_TR, 0] > tau > faces[gr.F_TL, 0]
 
