@@ -7,7 +7,7 @@ from numba import njit, prange
 
 from ..eos import specific_internal_energy
 from ..jit import JIT, loop_kernels
-from ..materials import PHASE
+from ..materials import PHASE, SOLID
 from .grid import (
     C_DM, C_E, C_HG, C_P, C_TAU, C_U, C_V, CI_LAYER, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS,
     N_PS, N_PV, N_XM, N_XP, NI_CRACKED, NI_VAC,
@@ -37,6 +37,9 @@ def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest):
     cells the plain sum in node and cell order)."""
     n = cell_f.shape[1]
     n_blocks = n // DIAG_BLOCK + 1  # nodes 0..n
+    solids = False  # only a node between solids has a threshold that its crack changes
+    for row in range(params.shape[0]):
+        solids = solids or int(params[row, PHASE]) == SOLID
     partial = np.empty((n_blocks, N_DIAG))
     for block in prange(n_blocks):
         if block < 0:  # never (see emuscl.jit.loop_kernels)
@@ -48,7 +51,7 @@ def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest):
                 mass += cell_f[C_DM, i]
                 momentum += cell_f[C_DM, i] * cell_f[C_U, i]
             if node_i[NI_VAC, i] == 0:
-                if node_i[NI_CRACKED, i] != 0 and 0 < i < n:
+                if solids and node_i[NI_CRACKED, i] != 0 and 0 < i < n:
                     p_v = node_f[N_PV, i]
                     if p_v != node_threshold(params, cell_i[CI_ROW, i - 1], cell_i[CI_ROW, i],
                                              False):  # cracked before this step's solve

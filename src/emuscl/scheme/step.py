@@ -48,7 +48,9 @@ from .fracture import (
 )
 from .geometry import area, border_velocity_source, node_sources, side_shear
 from .gasborder import beside_gas_border_cell, gas_border_faces
-from .limiter import LIMITER_ADAPTIVE, PAPER_BOUND, adaptive_bounds, bounded_van_leer
+from .limiter import (
+    LIMITER_ADAPTIVE, LIMITER_PAPER, PAPER_BOUND, adaptive_bounds, bounded_van_leer,
+)
 from .mgcurve import curve_state, limit_volume
 from .grid import (
     BC_PRESSURE, BK_GEOMETRY, BK_GRAVITY, BK_LEFT, BK_LIMITER, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
@@ -491,7 +493,9 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
         # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on
         # the cell's curve): a non-positive du needs no V_v
         if du > 0.0 or cell_f[C_P, j] < params[row, P_V]:
-            v_v = threshold_volume(params, row, V, cell_f[C_P, j], cell_f[C_TAU, j])
+            v_v = math.inf  # a gas's (threshold_volume), without the call
+            if int(params[row, PHASE]) != GAS:
+                v_v = threshold_volume(params, row, V, cell_f[C_P, j], cell_f[C_TAU, j])
             du = min(du, V * (1.0 - V / v_v) * cell_mass(cell_f, node_f, j, geometry) / dt)
         cell_f[C_SV, j] = dv
         cell_f[C_SU, j] = du
@@ -531,13 +535,21 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geomet
     other neighbour for both sides (a one-sided limiter), and zero if it has none.
 
     The planar loops are copies of their own (:func:`new_cell_slopes` inlined with the
-    constant ``GEOMETRY_PLANAR``), one of them for a grid without gravity and
-    Mie-Grueneisen cells (:func:`is_plain_grid`): docs/kernels.md, "Planar loops"."""
+    constant ``GEOMETRY_PLANAR``), two of them for a grid without gravity and
+    Mie-Grueneisen cells (:func:`is_plain_grid`), one of these with the paper's limiter
+    as a constant: docs/kernels.md, "Planar loops"."""
     n = cell_f.shape[1]
     left_open = bc_kind[BK_LEFT] == BC_PRESSURE
     right_open = bc_kind[BK_RIGHT] == BC_PRESSURE
     limiter = bc_kind[BK_LIMITER]
-    if geometry == GEOMETRY_PLANAR and is_plain_grid(params, bc_kind):
+    plain = is_plain_grid(params, bc_kind)
+    if geometry == GEOMETRY_PLANAR and plain and limiter == LIMITER_PAPER:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
+                            left_open, right_open, GEOMETRY_PLANAR, LIMITER_PAPER, True)
+    elif geometry == GEOMETRY_PLANAR and plain:
         for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
