@@ -26,8 +26,8 @@ C_E        E         (5.1c)      J/kg         update_cells            violation,
 C_P        P         (5.4)-(5.6) Pa           update_cells            cell_faces, new_slopes,
                                                                       accumulate_damage,
                                                                       cell_output
-C_TAU      tau       (2.3),(5.4) Pa           update_cells            update_cells, cell_faces,
-                                                                      new_slopes, cell_output
+C_TAU      tau       (2.3),(5.4) Pa           update_cells (solids;   update_cells, cell_faces,
+                                                0 for fluids)           new_slopes, cell_output
 C_DM       dm        (5.1)       kg/m^2       build_grid only         every kernel
 C_SV       dV        (5.2c)      m^3/kg       new_slopes, cell_faces  cell_faces
 C_SU       du        (5.2c)      m/s          new_slopes, cell_faces  cell_faces, node solves
