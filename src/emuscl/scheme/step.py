@@ -192,13 +192,13 @@ def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order,
     pr = faces[F_PL, i]
     tr = faces[F_TL, i] if mg else 0.0
     p_v = node_threshold(params, row_l, row_r, solids and node_i[NI_CRACKED, i] != 0)
-    gap = node_f[N_XP, i] - node_f[N_XM, i]
     band = contact_band(params, cell_f, cell_i, node_i, i, eps) if solids else eps
     if band != eps and node_i[NI_VAC, i] == 0 and node_i[NI_TB, i] != TB_UNBONDED_OPENED:
         p_v = -contact_tension(params, cell_f, cell_i, i)  # the closed faces of a crack
     if node_f[N_PV, i] != p_v:  # a read is cheaper than a write that changes nothing
         node_f[N_PV, i] = p_v
-    if node_i[NI_VAC, i] != 0 and gap > band:
+    # the gap is read only where it matters: an open vacuum, or one that opens
+    if node_i[NI_VAC, i] != 0 and node_f[N_XP, i] - node_f[N_XM, i] > band:
         status_l, u_l, v_l, c_l, w_l, row_grp_l = free_surface(params, row_l, vl, ul, pl, tl,
                                                                MATERIAL_LEFT)
         status_r, u_r, v_r, c_r, w_r, row_grp_r = free_surface(params, row_r, vr, ur, pr, tr,
@@ -241,7 +241,7 @@ def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order,
     if is_quiet_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v):
         # its own copy of the rest, with the quiet solution's constants folded in
         return store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps,
-                                   cfl, step_rule, dt_max, geometry, band, gap,
+                                   cfl, step_rule, dt_max, geometry, band,
                                    quiet_solution(params, row_l, vl, ul, pl, tl))
     res = solve_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v,
                      node_f[N_PGUESS, i])
@@ -249,12 +249,12 @@ def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order,
         node_i[NI_STATUS, i] = res.status
         return 1, dt_max
     return store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps, cfl,
-                               step_rule, dt_max, geometry, band, gap, res)
+                               step_rule, dt_max, geometry, band, res)
 
 
 @njit(**INLINE)
 def store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps, cfl,
-                        step_rule, dt_max, geometry, band, gap, res):
+                        step_rule, dt_max, geometry, band, res):
     """The rest of :func:`solve_interior_node` once node i's Riemann problem is solved
     (``res``, a :class:`emuscl.riemann.exact.NodeSolution` with status OK): the star
     values, a vacuum that opens or closes, the GRP time derivatives (4.4)-(4.7) and the
@@ -272,7 +272,8 @@ def store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps, c
     node_i[NI_ITER, i] = res.iterations
     if res.vacuum != 0:
         # a crack's faces separating within its contact band stay a contact
-        if node_i[NI_VAC, i] == 0 and (band == eps or gap > band):
+        if node_i[NI_VAC, i] == 0 and (band == eps
+                                       or node_f[N_XP, i] - node_f[N_XM, i] > band):
             node_i[NI_VAC, i] = 1
             tuler_butcher = node_i[NI_TB, i] == TB_CRACKED
             node_i[NI_CAUSE, i] = CAUSE_TULER_BUTCHER if tuler_butcher else CAUSE_RIEMANN
