@@ -92,11 +92,11 @@ def test_cell_faces_zero_slopes_when_a_face_leaves_the_eos():
     faces = np.zeros((gr.N_FACE_ROWS, 1))
     cell_f[gr.C_V, 0], cell_f[gr.C_P, 0], cell_f[gr.C_TAU, 0] = V, P, tau
     cell_f[gr.C_SP, 0], cell_f[gr.C_SU, 0] = 2e15, 10.0
-    cell_faces(params, cell_f, cell_i, faces, 0)
+    cell_faces(params, cell_f, cell_i, faces, 0, False)
     assert cell_f[gr.C_SP, 0] == 0.0 and cell_f[gr.C_SU, 0] == 0.0
     assert faces[gr.F_VL, 0] == V and faces[gr.F_PR, 0] == P
     cell_f[gr.C_SP, 0] = 1e8
-    cell_faces(params, cell_f, cell_i, faces, 0)
+    cell_faces(params, cell_f, cell_i, faces, 0, False)
     assert faces[gr.F_PR, 0] == P + 5e7 and faces[gr.F_VR, 0] < V < faces[gr.F_VL, 0]
     assert faces[gr.F_TR, 0] > tau > faces[gr.F_TL, 0]
 
@@ -137,9 +137,8 @@ def test_update_past_the_hugoniot_limit_fails_the_step():
     node_f[gr.N_AVG_U_MINUS, 1] = 0.0
     dt = 0.9 * V  # V_new = V - 0.9 V: mu = 9 > mu_max = 2
     diag = np.zeros(gr.N_FAILURE_SLOTS, dtype=np.int64)
-    flags = np.zeros(1)
     before = grid.cell_f.copy()
-    status = update_cells(params, grid.cell_f, grid.cell_i, node_f, dt, diag, flags, 0)
+    status = update_cells(params, grid.cell_f, grid.cell_i, node_f, dt, diag, 0, 0)
     assert status == gr.STEP_NONFINITE
     assert diag[gr.D_INDEX] == 0 and diag[gr.D_WHAT] == gr.FAILED_CELL
     assert np.array_equal(grid.cell_f, before)

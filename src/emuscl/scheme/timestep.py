@@ -29,12 +29,15 @@ from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, PHASE
 from .fracture import contact_band
 from .grid import (
-    GEOMETRY_PLANAR, C_DM, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
+    GEOMETRY_PLANAR, C_DM, C_E, C_U, C_V, CI_ROW, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS, N_AVG_V_MINUS,
     N_AVG_V_PLUS, N_CM, N_CP, N_PGUESS, N_PS, N_PT, N_USM, N_USP, N_UTM, N_UTP, N_VM, N_VP,
     N_WM, N_WP, N_XM, N_XP, NI_VAC,
 )
 from .geometry import cell_ends, local_mass
-from .update import half_step_average, is_free_gas_border, updated_cell
+from .update import (
+    half_step_average, is_free_gas_border, planar_lambda, planar_weight, updated_cell,
+    updated_energy, updated_velocity, updated_volume,
+)
 
 MAX_REDUCTIONS = 60
 
@@ -114,49 +117,75 @@ def closing_time(node_f, node_i, i, dt, eps, band):
 
 
 @njit(**INLINE)
-def cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt, eps, geometry):
+def cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt, eps, geometry, gravity):
     """:func:`_violation` at cell j of n (and its left node; the last cell also its right
     one): (the closing time (5.12), inf if none, 1 if the cell breaks (5.11) or its
-    energy else 0)."""
+    energy else 0); ``gravity`` as in :func:`emuscl.scheme.update.updated_cell`.
+
+    Only an open vacuum has a closing time, so the contact band is looked up there only;
+    planar, (5.1a) is checked first and (5.1b,c) only for a gas cell, the only phase
+    whose energy is checked (docs/kernels.md, "Planar loops")."""
     average_node(node_f, node_i, j, dt)
-    band = contact_band(params, cell_f, cell_i, node_i, j, eps)
-    shorter = closing_time(node_f, node_i, j, dt, eps, band)
+    shorter = math.inf
+    if node_i[NI_VAC, j] != 0:
+        band = contact_band(params, cell_f, cell_i, node_i, j, eps)
+        shorter = closing_time(node_f, node_i, j, dt, eps, band)
     if j == n - 1:
         average_node(node_f, node_i, n, dt)
         shorter = min(shorter, closing_time(node_f, node_i, n, dt, eps, eps))
     # node j + 1 may be averaged by another thread: recompute, do not read, its averages
     u_left = half_step_average(node_f[N_USP, j], node_f[N_UTP, j], dt)
     u_right = half_step_average(node_f[N_USM, j + 1], node_f[N_UTM, j + 1], dt)
-    p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
-    p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
     row = cell_i[CI_ROW, j]
-    V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, dt, u_left,
-                                       u_right, p_left, p_right)
-    if not V_new > 0.0:
-        return shorter, 1
-    if int(params[row, PHASE]) == GAS:
-        isentropic = is_free_gas_border(params, cell_i[CI_ROW, j], p_left, p_right)
-        if not isentropic and not E_new - 0.5 * u_new * u_new > 0.0:
+    if geometry == GEOMETRY_PLANAR:
+        lam = planar_lambda(cell_f, j, dt)
+        if not updated_volume(cell_f[C_V, j], lam, u_left, u_right) > 0.0:
             return shorter, 1
+        if int(params[row, PHASE]) != GAS:
+            return shorter, 0
+        p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
+        p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
+        weight = planar_weight(cell_f, j) if gravity else 0.0
+        u_new = updated_velocity(cell_f[C_U, j], lam, p_left, p_right, weight)
+        E_new = updated_energy(cell_f[C_E, j], lam, u_left, u_right, p_left, p_right, weight)
+    else:
+        p_left = half_step_average(node_f[N_PS, j], node_f[N_PT, j], dt)
+        p_right = half_step_average(node_f[N_PS, j + 1], node_f[N_PT, j + 1], dt)
+        V_new, u_new, E_new = updated_cell(params, row, cell_f, node_f, j, geometry, gravity,
+                                           dt, u_left, u_right, p_left, p_right)
+        if not V_new > 0.0:
+            return shorter, 1
+        if int(params[row, PHASE]) != GAS:
+            return shorter, 0
+    if not is_free_gas_border(params, row, p_left, p_right) and not E_new - 0.5 * u_new * u_new > 0.0:
+        return shorter, 1
     return shorter, 0
 
 
-def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps, geometry):
+def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps, geometry, gravity):
     """0 if dt is admissible; otherwise a shorter candidate step (> 0) or -1 to halve.
     Stores every node's time averages at dt (:func:`average_node`).
 
-    Both reductions (a count and a minimum) are exact in any order. The planar loop is a
-    copy of its own (:func:`cell_violation` inlined with the constant ``GEOMETRY_PLANAR``:
-    docs/kernels.md, "Planar loops")."""
+    Both reductions (a count and a minimum) are exact in any order. The planar loops are
+    copies of their own (:func:`cell_violation` inlined with the constant
+    ``GEOMETRY_PLANAR``, one of them without gravity: docs/kernels.md, "Planar loops")."""
     shorter = dt
     bad = 0
     n = cell_f.shape[1]
-    if geometry == GEOMETRY_PLANAR:
+    if geometry == GEOMETRY_PLANAR and gravity == 0:
         for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             closing, broken = cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt,
-                                             eps, GEOMETRY_PLANAR)
+                                             eps, GEOMETRY_PLANAR, False)
+            shorter = min(shorter, closing)
+            bad += broken
+    elif geometry == GEOMETRY_PLANAR:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            closing, broken = cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt,
+                                             eps, GEOMETRY_PLANAR, True)
             shorter = min(shorter, closing)
             bad += broken
     else:
@@ -164,7 +193,7 @@ def _violation(params, cell_f, cell_i, node_f, node_i, dt, eps, geometry):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             closing, broken = cell_violation(params, cell_f, cell_i, node_f, node_i, j, n, dt,
-                                             eps, geometry)
+                                             eps, geometry, True)
             shorter = min(shorter, closing)
             bad += broken
     if bad > 0:
@@ -179,13 +208,15 @@ violation, violation_parallel = loop_kernels(_violation)
 
 @njit(**JIT)
 def choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, step_rule, dt_nodes, eps,
-                     threads, geometry):
+                     threads, geometry, gravity):
     """The step: (5.10) from ``dt_nodes`` (the interior nodes' bound, see
     :func:`cfl_bound`) and the domain's end nodes, then shortened until (5.11) and (5.12)
     hold exactly. Leaves the time averages at the returned step in ``node_f``.
 
     ``step_rule`` is ``STEP_RULE_PAPER`` or ``STEP_RULE_GODUNOV`` (:func:`cfl_bound`);
-    ``threads`` as in :func:`emuscl.scheme.step.advance`: None for the serial loops."""
+    ``threads`` as in :func:`emuscl.scheme.step.advance`: None for the serial loops;
+    ``geometry`` and ``gravity`` are ``Grid.bc_kind[BK_GEOMETRY]`` and
+    ``Grid.bc_kind[BK_GRAVITY]``."""
     n = cell_f.shape[1]
     dt = cfl_bound(dt_nodes, cfl, step_rule, cell_mass(cell_f, node_f, 0, geometry),
                    node_f[N_WP, 0])
@@ -193,7 +224,7 @@ def choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, step_rule, dt_
                    node_f[N_WM, n])
     for _ in range(MAX_REDUCTIONS):
         verdict = pick_loop(threads, violation, violation_parallel)(
-            params, cell_f, cell_i, node_f, node_i, dt, eps, geometry)
+            params, cell_f, cell_i, node_f, node_i, dt, eps, geometry, gravity)
         if verdict == 0.0:
             return dt
         if verdict < 0.0:
