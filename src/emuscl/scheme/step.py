@@ -48,10 +48,12 @@ from .fracture import (
 )
 from .geometry import area, border_velocity_source, node_sources, side_shear
 from .gasborder import beside_gas_border_cell, gas_border_faces
-from .limiter import LIMITER_ADAPTIVE, PAPER_BOUND, adaptive_bounds, bounded_van_leer
+from .limiter import (
+    LIMITER_ADAPTIVE, LIMITER_PAPER, PAPER_BOUND, adaptive_bounds, bounded_van_leer,
+)
 from .mgcurve import curve_state, limit_volume
 from .grid import (
-    BC_PRESSURE, BK_GEOMETRY, BK_LEFT, BK_LIMITER, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
+    BC_PRESSURE, BK_GEOMETRY, BK_GRAVITY, BK_LEFT, BK_LIMITER, BK_RIGHT, C_DM, C_HG, C_P, C_SP, C_SU, C_SV, C_TAU, C_U, C_V, CAUSE_RIEMANN, CAUSE_TULER_BUTCHER,
     CI_ROW, D_INDEX, D_WHAT, EVENT_CLOSE, EVENT_OPEN, F_PL, F_PR, F_TL, F_TR, F_UL, F_UR, F_VL, F_VR,
     FAILED_NODE, GEOMETRY_PLANAR, MARK_CLOSED, MARK_NONE, MARK_OPENED, N_AVG_P, N_AVG_U_MINUS, N_AVG_U_PLUS,
     N_AVG_V_MINUS, N_AVG_V_PLUS, N_CM, N_CP, N_DAMAGE, N_PGUESS, N_PS, N_PT, N_PV, N_USM,
@@ -110,25 +112,27 @@ def _mie_gruneisen_faces(params, row, V, P, tau, dP):
 
 
 @njit(**INLINE)
-def cell_faces(params, cell_f, cell_i, faces, j):
+def cell_faces(params, cell_f, cell_i, faces, j, plain):
     """Face states (5.2a,b) of cell j; a cell whose faces would leave its EOS falls back
-    to zero slopes."""
+    to zero slopes. ``plain`` True: the grid has no gravity and no Mie-Grueneisen cell
+    (:func:`is_plain_grid`), so C_HG is 0 and the faces' shear rows, read for
+    Mie-Grueneisen sides only, are left as they are."""
     row = cell_i[CI_ROW, j]
     V = cell_f[C_V, j]
     u = cell_f[C_U, j]
     P = cell_f[C_P, j]
-    tau = cell_f[C_TAU, j]
+    tau = 0.0 if plain else cell_f[C_TAU, j]
     dV = cell_f[C_SV, j]
     du = cell_f[C_SU, j]
     dP = cell_f[C_SP, j]
-    hg = cell_f[C_HG, j]
+    hg = 0.0 if plain else cell_f[C_HG, j]
     if hg != 0.0:  # the hydrostatic reconstruction (docs/theory.md, "Gravity")
         dP = dP + 2.0 * hg
     pl = P - 0.5 * dP
     pr = P + 0.5 * dP
     tl = tau
     tr = tau
-    if is_mie_gruneisen(params, row):
+    if not plain and is_mie_gruneisen(params, row):
         vl, tl, vr, tr, ok = _mie_gruneisen_faces(params, row, V, P, tau, dP)
     else:
         vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
@@ -145,8 +149,9 @@ def cell_faces(params, cell_f, cell_i, faces, j):
         tl = tau
         tr = tau
         du = 0.0
-    faces[F_TL, j] = tl
-    faces[F_TR, j] = tr
+    if not plain:
+        faces[F_TL, j] = tl
+        faces[F_TR, j] = tr
     faces[F_VL, j] = vl
     faces[F_UL, j] = u - 0.5 * du
     faces[F_PL, j] = pl
@@ -160,7 +165,7 @@ def _reconstruct_faces(params, cell_f, cell_i, faces):
     for j in prange(cell_f.shape[1]):
         if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
-        cell_faces(params, cell_f, cell_i, faces, j)
+        cell_faces(params, cell_f, cell_i, faces, j, False)
 
 
 reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
@@ -168,27 +173,32 @@ reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
 
 @njit(**INLINE)
 def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order, eps, cfl,
-                        step_rule, dt_max, geometry):
+                        step_rule, dt_max, geometry, solids, mg):
     """:func:`_solve_interior_nodes` at node i: returns (1 if the node set NI_STATUS or
-    NI_EVENT else 0, the step bound (5.10) of its two slab ends, at most ``dt_max``)."""
+    NI_EVENT else 0, the step bound (5.10) of its two slab ends, at most ``dt_max``).
+
+    ``solids``, ``mg``: whether the grid has solid, and Mie-Grueneisen, materials
+    (:func:`grid_materials`); without, the node's crack state and its faces' shear
+    (read for Mie-Grueneisen sides only) are not read: the threshold (2.11) and the
+    contact band of fluids do not depend on them."""
     row_l = cell_i[CI_ROW, i - 1]
     row_r = cell_i[CI_ROW, i]
     vl = faces[F_VR, i - 1]
     ul = faces[F_UR, i - 1]
     pl = faces[F_PR, i - 1]
-    tl = faces[F_TR, i - 1]
+    tl = faces[F_TR, i - 1] if mg else 0.0
     vr = faces[F_VL, i]
     ur = faces[F_UL, i]
     pr = faces[F_PL, i]
-    tr = faces[F_TL, i]
-    p_v = node_threshold(params, row_l, row_r, node_i[NI_CRACKED, i] != 0)
-    gap = node_f[N_XP, i] - node_f[N_XM, i]
-    band = contact_band(params, cell_f, cell_i, node_i, i, eps)
+    tr = faces[F_TL, i] if mg else 0.0
+    p_v = node_threshold(params, row_l, row_r, solids and node_i[NI_CRACKED, i] != 0)
+    band = contact_band(params, cell_f, cell_i, node_i, i, eps) if solids else eps
     if band != eps and node_i[NI_VAC, i] == 0 and node_i[NI_TB, i] != TB_UNBONDED_OPENED:
         p_v = -contact_tension(params, cell_f, cell_i, i)  # the closed faces of a crack
     if node_f[N_PV, i] != p_v:  # a read is cheaper than a write that changes nothing
         node_f[N_PV, i] = p_v
-    if node_i[NI_VAC, i] != 0 and gap > band:
+    # the gap is read only where it matters: an open vacuum, or one that opens
+    if node_i[NI_VAC, i] != 0 and node_f[N_XP, i] - node_f[N_XM, i] > band:
         status_l, u_l, v_l, c_l, w_l, row_grp_l = free_surface(params, row_l, vl, ul, pl, tl,
                                                                MATERIAL_LEFT)
         status_r, u_r, v_r, c_r, w_r, row_grp_r = free_surface(params, row_r, vr, ur, pr, tr,
@@ -231,7 +241,7 @@ def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order,
     if is_quiet_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v):
         # its own copy of the rest, with the quiet solution's constants folded in
         return store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps,
-                                   cfl, step_rule, dt_max, geometry, band, gap,
+                                   cfl, step_rule, dt_max, geometry, band,
                                    quiet_solution(params, row_l, vl, ul, pl, tl))
     res = solve_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v,
                      node_f[N_PGUESS, i])
@@ -239,12 +249,12 @@ def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order,
         node_i[NI_STATUS, i] = res.status
         return 1, dt_max
     return store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps, cfl,
-                               step_rule, dt_max, geometry, band, gap, res)
+                               step_rule, dt_max, geometry, band, res)
 
 
 @njit(**INLINE)
 def store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps, cfl,
-                        step_rule, dt_max, geometry, band, gap, res):
+                        step_rule, dt_max, geometry, band, res):
     """The rest of :func:`solve_interior_node` once node i's Riemann problem is solved
     (``res``, a :class:`emuscl.riemann.exact.NodeSolution` with status OK): the star
     values, a vacuum that opens or closes, the GRP time derivatives (4.4)-(4.7) and the
@@ -262,7 +272,8 @@ def store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps, c
     node_i[NI_ITER, i] = res.iterations
     if res.vacuum != 0:
         # a crack's faces separating within its contact band stay a contact
-        if node_i[NI_VAC, i] == 0 and (band == eps or gap > band):
+        if node_i[NI_VAC, i] == 0 and (band == eps
+                                       or node_f[N_XP, i] - node_f[N_XM, i] > band):
             node_i[NI_VAC, i] = 1
             tuler_butcher = node_i[NI_TB, i] == TB_CRACKED
             node_i[NI_CAUSE, i] = CAUSE_TULER_BUTCHER if tuler_butcher else CAUSE_RIEMANN
@@ -343,13 +354,14 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
     constant ``GEOMETRY_PLANAR``: docs/kernels.md, "Planar loops")."""
     marked = 0  # nodes that set NI_STATUS or NI_EVENT
     dt_cfl = dt_max
+    solids, mg = grid_materials(params)
     if geometry == GEOMETRY_PLANAR:
         for i in prange(1, node_f.shape[1] - 1):
             if i < 1:  # never (see emuscl.jit.loop_kernels)
                 continue
             mark, bound = solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i,
                                               order, eps, cfl, step_rule, dt_max,
-                                              GEOMETRY_PLANAR)
+                                              GEOMETRY_PLANAR, solids, mg)
             marked += mark
             dt_cfl = min(dt_cfl, bound)
     else:
@@ -357,7 +369,8 @@ def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, 
             if i < 1:  # never (see emuscl.jit.loop_kernels)
                 continue
             mark, bound = solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i,
-                                              order, eps, cfl, step_rule, dt_max, geometry)
+                                              order, eps, cfl, step_rule, dt_max, geometry,
+                                              solids, mg)
             marked += mark
             dt_cfl = min(dt_cfl, bound)
     if marked == 0:
@@ -422,9 +435,10 @@ def _van_leer(raw, back, forward):
 
 @njit(**INLINE)
 def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n, left_open,
-                    right_open, geometry, limiter):
+                    right_open, geometry, limiter, plain):
     """:func:`_new_slopes` at cell j of n (``left_open``, ``right_open``: a pressure
-    boundary at that end; ``limiter``: a code of :data:`emuscl.scheme.limiter.LIMITERS`)."""
+    boundary at that end; ``limiter``: a code of :data:`emuscl.scheme.limiter.LIMITERS`;
+    ``plain``: as in :func:`cell_faces`)."""
     node_f[N_XM, j] += node_f[N_AVG_U_MINUS, j] * dt
     node_f[N_XP, j] += node_f[N_AVG_U_PLUS, j] * dt
     if j == n - 1:
@@ -454,7 +468,7 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
         forward_p = cell_f[C_P, ahead] - cell_f[C_P, j]
         back_v = cell_f[C_V, j] - cell_f[C_V, back]
         forward_v = cell_f[C_V, ahead] - cell_f[C_V, j]
-        hg = cell_f[C_HG, j]
+        hg = 0.0 if plain else cell_f[C_HG, j]
         if hg != 0.0:  # limit the departure from hydrostatic equilibrium
             raw_p -= 2.0 * hg
             back_p -= hg + cell_f[C_HG, back]
@@ -480,12 +494,33 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
         # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on
         # the cell's curve): a non-positive du needs no V_v
         if du > 0.0 or cell_f[C_P, j] < params[row, P_V]:
-            v_v = threshold_volume(params, row, V, cell_f[C_P, j], cell_f[C_TAU, j])
+            v_v = math.inf  # a gas's (threshold_volume), without the call
+            if int(params[row, PHASE]) != GAS:
+                v_v = threshold_volume(params, row, V, cell_f[C_P, j], cell_f[C_TAU, j])
             du = min(du, V * (1.0 - V / v_v) * cell_mass(cell_f, node_f, j, geometry) / dt)
         cell_f[C_SV, j] = dv
         cell_f[C_SU, j] = du
         cell_f[C_SP, j] = dp
-    cell_faces(params, cell_f, cell_i, faces, j)
+    cell_faces(params, cell_f, cell_i, faces, j, plain)
+
+
+@njit(**INLINE)
+def grid_materials(params):
+    """(any solid material, any Mie-Grueneisen one) in the material table ``params``."""
+    solids = False
+    mg = False
+    for row in range(params.shape[0]):
+        solids = solids or int(params[row, PHASE]) == SOLID
+        mg = mg or is_mie_gruneisen(params, row)
+    return solids, mg
+
+
+@njit(**INLINE)
+def is_plain_grid(params, bc_kind):
+    """True for a grid without gravity (``bc_kind[BK_GRAVITY]`` 0: every C_HG is 0) and
+    without a Mie-Grueneisen material: what :func:`cell_faces` and :func:`new_cell_slopes`
+    need of such cells then folds out of their loop (docs/kernels.md, "Planar loops")."""
+    return bc_kind[BK_GRAVITY] == 0 and not grid_materials(params)[1]
 
 
 def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geometry, bc_kind):
@@ -500,24 +535,39 @@ def _new_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, geomet
     boundary has no neighbour on that side: van Leer's limiter (5.8) then uses the difference to its
     other neighbour for both sides (a one-sided limiter), and zero if it has none.
 
-    The planar loop is a copy of its own (:func:`new_cell_slopes` inlined with the
-    constant ``GEOMETRY_PLANAR``: docs/kernels.md, "Planar loops")."""
+    The planar loops are copies of their own (:func:`new_cell_slopes` inlined with the
+    constant ``GEOMETRY_PLANAR``), two of them for a grid without gravity and
+    Mie-Grueneisen cells (:func:`is_plain_grid`), one of these with the paper's limiter
+    as a constant: docs/kernels.md, "Planar loops"."""
     n = cell_f.shape[1]
     left_open = bc_kind[BK_LEFT] == BC_PRESSURE
     right_open = bc_kind[BK_RIGHT] == BC_PRESSURE
     limiter = bc_kind[BK_LIMITER]
-    if geometry == GEOMETRY_PLANAR:
+    plain = is_plain_grid(params, bc_kind)
+    if geometry == GEOMETRY_PLANAR and plain and limiter == LIMITER_PAPER:
         for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
-                            left_open, right_open, GEOMETRY_PLANAR, limiter)
+                            left_open, right_open, GEOMETRY_PLANAR, LIMITER_PAPER, True)
+    elif geometry == GEOMETRY_PLANAR and plain:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
+                            left_open, right_open, GEOMETRY_PLANAR, limiter, True)
+    elif geometry == GEOMETRY_PLANAR:
+        for j in prange(n):
+            if j < 0:  # never (see emuscl.jit.loop_kernels)
+                continue
+            new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
+                            left_open, right_open, GEOMETRY_PLANAR, limiter, False)
     else:
         for j in prange(n):
             if j < 0:  # never (see emuscl.jit.loop_kernels)
                 continue
             new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j, n,
-                            left_open, right_open, geometry, limiter)
+                            left_open, right_open, geometry, limiter, False)
 
 
 new_slopes, new_slopes_parallel = loop_kernels(_new_slopes)
@@ -581,14 +631,13 @@ def finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_rig
         diag[D_WHAT] = FAILED_NODE
         return status, 0.0, n_events
     dt = choose_time_step(params, cell_f, cell_i, node_f, node_i, cfl, step_rule, dt_nodes, eps,
-                          threads, geometry)
+                          threads, geometry, bc_kind[BK_GRAVITY])
     if not dt > 0.0:
         return STEP_DT_COLLAPSED, dt, n_events
     pick_loop(threads, accumulate_damage, accumulate_damage_parallel)(
         params, cell_f, cell_i, node_f, node_i, dt)
-    # the faces are rebuilt below: meanwhile their first row serves as the per-cell flags
     status = pick_loop(threads, update_cells, update_cells_parallel)(
-        params, cell_f, cell_i, node_f, dt, diag, faces[0], geometry)
+        params, cell_f, cell_i, node_f, dt, diag, geometry, bc_kind[BK_GRAVITY])
     if status != STEP_OK:
         return status, dt, n_events
     pick_loop(threads, new_slopes, new_slopes_parallel)(
