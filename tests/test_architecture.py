@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -130,9 +131,14 @@ def test_no_source_file_over_800_lines():
 
 
 def test_importing_emuscl_writes_nothing(tmp_path):
-    before = {p: p.stat().st_mtime_ns for p in PACKAGE.rglob("*") if p.is_file()}
-    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
-    subprocess.run([sys.executable, "-c", "import emuscl, emuscl.cli; emuscl.Simulation"],
+    """Into a copy of the package's sources (no cache, no stamp): the package's own
+    directory may meanwhile get cache files from other test workers' runs."""
+    copy = tmp_path / "src" / "emuscl"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    before = {p: p.stat().st_mtime_ns for p in copy.rglob("*") if p.is_file()}
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1", PYTHONPATH=str(copy.parent))
+    subprocess.run([sys.executable, "-c", "import emuscl, emuscl.cli; emuscl.Simulation; "
+                    f"assert emuscl.__file__.startswith({str(copy)!r}), emuscl.__file__"],
                    env=env, cwd=tmp_path, check=True)
-    after = {p: p.stat().st_mtime_ns for p in PACKAGE.rglob("*") if p.is_file()}
+    after = {p: p.stat().st_mtime_ns for p in copy.rglob("*") if p.is_file()}
     assert before == after

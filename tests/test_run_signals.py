@@ -75,6 +75,34 @@ def test_sigterm_while_starting_is_one_line_and_130(deck, tmp_path):
     assert _one_line(err).startswith("emuscl: ") and "interrupted" in err
 
 
+def test_sigterm_inside_an_extension_import_is_still_an_interrupt(deck, tmp_path, monkeypatch,
+                                                                  capsys):
+    """A SIGTERM whose KeyboardInterrupt an extension module's import turns into its own
+    ImportError (numpy's C init, for one) is reported as the interrupt it was: one line,
+    130. Any other error after no signal still propagates."""
+    import os
+
+    def import_interrupted(command, args):
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1.0)
+        except KeyboardInterrupt as exc:
+            raise ImportError("Importing the numpy C-extensions failed.") from exc
+        raise AssertionError("no KeyboardInterrupt from the SIGTERM")
+
+    monkeypatch.setattr(cli, "_dispatch", import_interrupted)
+    assert cli.main(["run", str(deck), "-o", str(tmp_path / "x.nc"), "--quiet"]) == 130
+    err = capsys.readouterr().err
+    assert err.strip() == "emuscl: interrupted (SIGTERM)"
+
+    def plain_failure(command, args):
+        raise ImportError("not an interrupt")
+
+    monkeypatch.setattr(cli, "_dispatch", plain_failure)
+    with pytest.raises(ImportError, match="not an interrupt"):
+        cli.main(["run", str(deck), "-o", str(tmp_path / "y.nc"), "--quiet"])
+
+
 def _steps_written(path: Path, minimum: int) -> bool:
     """The running file shows ``minimum`` step rows (a read in the middle of a write
     warns that the file is still in progress and shows the intact rows)."""

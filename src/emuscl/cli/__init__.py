@@ -185,7 +185,7 @@ def _main(argv: list[str], command: str | None) -> int:
     except SystemExit as exc:  # argparse: --help, --version, usage errors
         return exc.code if isinstance(exc.code, int) else errors.BAD_INPUT
     stops = getattr(command_module(args.command), "STOPS_ON_SIGNALS", False)
-    with InterruptOnSignals(stops), warnings.catch_warnings():
+    with InterruptOnSignals(stops) as signals, warnings.catch_warnings():
         warnings.showwarning = _show_warning
         warnings.simplefilter("always", InputWarning)
         try:
@@ -217,3 +217,10 @@ def _main(argv: list[str], command: str | None) -> int:
             except OSError:  # pragma: no cover
                 pass
             return errors.OK
+        except Exception:
+            # the interrupt raised inside an extension module's import comes out as that
+            # module's ImportError (numpy's, for a SIGTERM while it loads)
+            if signals.received is None:
+                raise
+            print(f"emuscl: interrupted ({signals.received})", file=sys.stderr)
+            return errors.INTERRUPTED
