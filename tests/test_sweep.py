@@ -218,6 +218,26 @@ def test_interrupted_sweep_resumes_to_the_same_result(decks, client, reference, 
     xr.testing.assert_identical(again, ds)
 
 
+def test_an_interrupt_just_after_a_manifest_line_keeps_the_case_in_sweep_nc(
+        decks, client, tmp_path, monkeypatch):
+    # the signal lands after the case's line is on disk and before the sweep records it
+    out = tmp_path / "out"
+    append = sw.Manifest.append
+
+    def append_then_interrupt(self, record):
+        append(self, record)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sw.Manifest, "append", append_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        sw.run_sweep(decks / "grid.toml", out, client=client, progress=False)
+    lines = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+    status = sw.open_sweep(out / "sweep.nc")["status"].values.ravel()
+    assert len(lines) == 1 and lines[0]["status"] == "ok"
+    assert list(np.flatnonzero(status == "ok")) == [lines[0]["index"]]
+    assert (status == "skipped").sum() == 5
+
+
 def test_cli_with_a_scheduler_address(decks, client, tmp_path, capsys):
     (tmp_path / "plate.toml").write_text(DECK)
     (tmp_path / "two.toml").write_text(GRID.replace("values = [300.0, 450.0, 600.0]",

@@ -175,8 +175,8 @@ def _evaluate(fit, points, series, manifest, get_client, state, bar, case_timeou
                       "overrides": [[k, v] for k, v in case.overrides.items()],
                       "status": result["status"], "error": result.get("error", ""),
                       "metrics": {"misfit": value}, "transient": transient}
+            done[j] = (record, False)  # first: a signal in append must not drop a finished run
             manifest.append(record)
-            done[j] = (record, False)
             _tick(bar, value)
     finally:
         if pending:

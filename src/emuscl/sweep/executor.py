@@ -239,11 +239,24 @@ def run_sweep(sweep: Sweep | str | os.PathLike, output: str | os.PathLike, *, cl
                 _execute(client, sweep, todo, records, manifest, keep, progress, on_result,
                          case_timeout)
             except BaseException:  # interrupted (or the cluster went away): keep what is done
+                manifest.close()
+                _add_recorded(sweep, records, Manifest(manifest.path))
                 write_results(results_dataset(sweep, records), output / "sweep.nc")
                 raise
     ds = results_dataset(sweep, records)
     write_results(ds, output / "sweep.nc")
     return ds
+
+
+def _add_recorded(sweep: Sweep, records: dict[int, dict], manifest: Manifest) -> None:
+    """Add to ``records`` the finished cases that ``manifest`` (read back from its file)
+    holds and ``records`` does not: a signal can land after a case's line is written and
+    before it reaches ``records``, and ``sweep.nc`` must list what the manifest lists."""
+    for case in sweep.cases:
+        if case.index not in records:
+            record = manifest.done(case)
+            if record is not None:
+                records[case.index] = record
 
 
 def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, case_timeout):
