@@ -224,6 +224,15 @@ What a command loads:
   target loads as before, with `scipy.linalg` hidden (`emuscl.jit.load_target_without_blas`:
   emuscl's kernels use no BLAS). `import numba` still imports the top-level `scipy`
   package.
+- A cached kernel's library holds its object code and its LLVM bitcode (for linking it
+  into a kernel compiled later); Numba parses the bitcode at every load only to learn the
+  names of the symbols the library defines, the largest part of a cached load. The
+  commands read those names from the object code's ELF symbol table instead (the same
+  names, `tests/test_kernel_loading.py`) and leave the bitcode to be parsed when a kernel
+  compiled later links the library; and they initialise Numba's runtime (NRT, whose
+  functions LLVM compiles once per process) only before the first kernel whose object
+  code calls it: none of `emuscl riemann`'s does (`emuscl.kernel_loading`; object code
+  that is not ELF loads as before).
 - Each cached kernel loads on its first call: `emuscl riemann` loads the kernels of the
   deck's states and of the exact solver only, not the scheme's (`emuscl.scheme.driver`
   is not imported).
