@@ -274,7 +274,16 @@ general). `emuscl run` adds the
 scheme's kernels and the output file: what h5netcdf still spends on laying out the
 schema twice (the writer's and the canonical copy's: each attribute, scale attachment
 and group lookup is an HDF5 call of its own), left as it is (writing the schema with
-h5py alone would have to repeat h5netcdf's layout byte for byte).
+h5py alone would have to repeat h5netcdf's layout byte for byte). Loading the step's
+cached kernel also imports `numba.np.arrayobj` (with Numba's string modules, some
+0.04-0.06 s): Numba rebuilds each compiled function's environment by importing the
+module the function comes from, and the one allocation in the step, the partial sums of
+`emuscl.scheme.diagnostics.step_diagnostics` (`np.empty`), is Numba's `np.empty` from
+that module; passing that scratch array in would take the import out of `emuscl run`.
+Both commands also import `numpy.ma` (Numba's type of a NumPy array checks for a masked
+array) and compute the Gauss-Legendre collocation matrices of
+`emuscl.riemann.mg_isentrope` at import (30 least-squares fits; a faster computation
+changes the last bit of some entries).
 """
 
 
