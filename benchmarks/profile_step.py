@@ -122,7 +122,7 @@ def profile(n: int, steps: int, threads: int, prerun: int | None = None,
         timed("slopes+faces", slopes, g.params, g.cell_f, g.cell_i, g.node_i, g.node_f, dt,
               problem.order, faces, g.bc_kind[2], g.bc_kind)
         timed("diagnostics", diagnostics, g.params, g.cell_f, g.cell_i, g.node_f, g.node_i,
-              out, 0.0)
+              out, 0.0, sim.workspace.block_sums)
         t += dt
     updates = steps * g.n_cells
     per_update = {name: s / updates * 1e9 for name, s in seconds.items()}

@@ -231,8 +231,13 @@ What a command loads:
   names, `tests/test_kernel_loading.py`) and leave the bitcode to be parsed when a kernel
   compiled later links the library; and they initialise Numba's runtime (NRT, whose
   functions LLVM compiles once per process) only before the first kernel whose object
-  code calls it: none of `emuscl riemann`'s does (`emuscl.kernel_loading`; object code
-  that is not ELF loads as before).
+  code calls it: none of `emuscl riemann`'s does, nor (on one thread) `emuscl run`'s
+  (`emuscl.kernel_loading`; object code that is not ELF loads as before).
+- Numba rebuilds the environment of every function compiled into a cached kernel by
+  importing the function's module: the step's diagnostics allocated their block sums
+  (`np.empty`), which made `emuscl run` import `numba.np.arrayobj` (with Numba's string
+  modules, some 0.04-0.06 s) and initialise the runtime; they now sum into scratch rows of
+  the workspace (`Workspace.block_sums`), the same sums in the same order.
 - Each cached kernel loads on its first call: `emuscl riemann` loads the kernels of the
   deck's states and of the exact solver only, not the scheme's (`emuscl.scheme.driver`
   is not imported).
@@ -274,13 +279,8 @@ general). `emuscl run` adds the
 scheme's kernels and the output file: what h5netcdf still spends on laying out the
 schema twice (the writer's and the canonical copy's: each attribute, scale attachment
 and group lookup is an HDF5 call of its own), left as it is (writing the schema with
-h5py alone would have to repeat h5netcdf's layout byte for byte). Loading the step's
-cached kernel also imports `numba.np.arrayobj` (with Numba's string modules, some
-0.04-0.06 s): Numba rebuilds each compiled function's environment by importing the
-module the function comes from, and the one allocation in the step, the partial sums of
-`emuscl.scheme.diagnostics.step_diagnostics` (`np.empty`), is Numba's `np.empty` from
-that module; passing that scratch array in would take the import out of `emuscl run`.
-Both commands also import `numpy.ma` (Numba's type of a NumPy array checks for a masked
+h5py alone would have to repeat h5netcdf's layout byte for byte). Both commands also
+import `numpy.ma` (Numba's type of a NumPy array checks for a masked
 array) and compute the Gauss-Legendre collocation matrices of
 `emuscl.riemann.mg_isentrope` at import (30 least-squares fits; a faster computation
 changes the last bit of some entries).

@@ -108,6 +108,15 @@ def test_run_without_plots_opens_no_dataset(tmp_path, sod_deck):
     assert loaded(modules, HEAVY + ("emuscl.plot",)) == []
 
 
+def test_run_loads_its_kernels_without_numbas_array_module(tmp_path, sod_deck):
+    """The step allocates nothing: its cached machine code loads without Numba's array
+    module (Numba imports the module of every function compiled into a kernel, its
+    np.empty's included, when it loads the kernel)."""
+    modules = imported(tmp_path, "run", sod_deck, "-o", tmp_path / "sod.nc", "--quiet")
+    assert "emuscl.scheme.run" in modules  # the command did run
+    assert loaded(modules, ("numba.np.arrayobj",)) == []
+
+
 def test_cached_kernels_load_without_numbas_target_and_new_kernels_still_compile(tmp_path):
     """The command's cached kernels load without Numba's registries (nor SciPy's BLAS)
     and without the scan for Numba's extensions; a kernel compiled afterwards gets them,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit, prange
 
 from ..eos import specific_internal_energy
@@ -24,7 +23,13 @@ N_DIAG = 6
 DIAG_BLOCK = 4096
 
 
-def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest):
+def diagnostic_blocks(n_cells: int) -> int:
+    """The blocks of ``DIAG_BLOCK`` nodes of a grid of ``n_cells`` cells: the rows of the
+    ``block_sums`` scratch of :func:`step_diagnostics`."""
+    return n_cells // DIAG_BLOCK + 1
+
+
+def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest, block_sums):
     """Fill ``out[:6]``: SCS = sum (x_plus - x_minus) over open vacuums, split into spall
     (solid on both sides), cavitation (water on both sides) and layer interfaces;
     total mass and momentum. Returns the lower of ``lowest`` and the lowest margin
@@ -32,15 +37,16 @@ def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest):
     before this step's solve (p_v 0, phi = 0 in (2.11), or minus the tension its closed
     faces hold, :func:`emuscl.scheme.fracture.contact_tension`): never negative.
 
-    Each block of ``DIAG_BLOCK`` nodes and cells is summed in order, then the blocks in
-    order: the result is the same for any number of threads (and below ``DIAG_BLOCK``
-    cells the plain sum in node and cell order)."""
+    Each block of ``DIAG_BLOCK`` nodes and cells is summed in order into its row of
+    ``block_sums`` (scratch of :func:`diagnostic_blocks` rows and N_DIAG columns; the
+    kernel allocates nothing, and its cached machine code loads without Numba's array
+    module), then the blocks in order: the result is the same for any number of threads
+    (and below ``DIAG_BLOCK`` cells the plain sum in node and cell order)."""
     n = cell_f.shape[1]
     n_blocks = n // DIAG_BLOCK + 1  # nodes 0..n
     solids = False  # only a node between solids has a threshold that its crack changes
     for row in range(params.shape[0]):
         solids = solids or int(params[row, PHASE]) == SOLID
-    partial = np.empty((n_blocks, N_DIAG))
     for block in prange(n_blocks):
         if block < 0:  # never (see emuscl.jit.loop_kernels)
             continue
@@ -69,21 +75,21 @@ def _step_diagnostics(params, cell_f, cell_i, node_f, node_i, out, lowest):
                     scs_solid += gap
                 elif kind == CAVITATION:
                     scs_water += gap
-        partial[block, D_SCS] = scs
-        partial[block, D_SCS_SOLID] = scs_solid
-        partial[block, D_SCS_WATER] = scs_water
-        partial[block, D_SCS_INTERFACE] = scs_interface
-        partial[block, D_MASS] = mass
-        partial[block, D_MOMENTUM] = momentum
+        block_sums[block, D_SCS] = scs
+        block_sums[block, D_SCS_SOLID] = scs_solid
+        block_sums[block, D_SCS_WATER] = scs_water
+        block_sums[block, D_SCS_INTERFACE] = scs_interface
+        block_sums[block, D_MASS] = mass
+        block_sums[block, D_MOMENTUM] = momentum
     for k in range(N_DIAG):
         total = 0.0
         for block in range(n_blocks):
-            total += partial[block, k]
+            total += block_sums[block, k]
         out[k] = total
     return lowest
 
 
-step_diagnostics, step_diagnostics_parallel = loop_kernels(_step_diagnostics, allocating=True)
+step_diagnostics, step_diagnostics_parallel = loop_kernels(_step_diagnostics)
 
 
 @njit(**JIT)

@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .diagnostics import N_DIAG
+from .diagnostics import N_DIAG, diagnostic_blocks
 from .grid import (
     E_CAUSE, E_KIND, E_NODE, E_T, N_EVENT_COLUMNS, N_FACE_ROWS, N_FAILURE_SLOTS, STEP_OK, Grid,
 )
@@ -97,6 +97,7 @@ class Workspace:
         self.probe_sides = np.asarray(probe_sides, dtype=np.int64)
         self.steps = np.zeros((step_rows, REC_DIAG + N_DIAG + PROBE_COLUMNS * len(self.probe_nodes)))
         self.monitor = np.array([np.inf])  # slot M_CRACKED_MIN_P
+        self.block_sums = np.zeros((diagnostic_blocks(n), N_DIAG))  # the diagnostics' scratch
         self.threads = use_threads(n)
         self.no_record = no_record(n)
 
@@ -115,7 +116,8 @@ class Workspace:
                 grid.bc_left, grid.bc_right, self.faces, t, t_target, settings.cfl,
                 settings.step_rule, settings.order, settings.vacuum_epsilon, self.events, 0,
                 self.failure, steps_out, self.probe_nodes, self.probe_sides, settings.check_geometry,
-                self.monitor, *(self.no_record if record is None else record), self.threads)
+                self.monitor, self.block_sums, *(self.no_record if record is None else record),
+                self.threads)
 
     def event_rows(self, n_events: int) -> list[tuple[float, int, int, int]]:
         """The first ``n_events`` event rows as (t, node, kind, cause) tuples."""

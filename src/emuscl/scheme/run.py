@@ -4,7 +4,7 @@ A call of :func:`emuscl.scheme.step.advance` from Python pays Numba's argument
 handling every step; :func:`advance_many` loops in compiled code instead, until a
 target time, a full step buffer, a nearly full event buffer, or a failure.
 
-Its arguments stay positional (34 of them, the order of
+Its arguments stay positional (35 of them, the order of
 :meth:`emuscl.scheme.driver.Workspace.kernel_arguments`): the warm-up helper
 (:mod:`emuscl.scheme.warmup`) types exactly these arguments, and ``docs/kernels.md``
 says why they are not bundled.
@@ -31,13 +31,13 @@ M_CRACKED_MIN_P = 0
 
 
 @njit(**JIT)
-def record_step(params, cell_f, cell_i, node_f, node_i, row, monitor, probe_nodes,
+def record_step(params, cell_f, cell_i, node_f, node_i, row, monitor, block_sums, probe_nodes,
                 probe_sides, threads):
     """A step's row of ``steps_out`` after t and dt: the diagnostics and probe values,
-    and the cracked-node monitor."""
+    and the cracked-node monitor (``block_sums``: the diagnostics' scratch)."""
     diagnostics = pick_loop(threads, step_diagnostics, step_diagnostics_parallel)
     monitor[M_CRACKED_MIN_P] = diagnostics(params, cell_f, cell_i, node_f, node_i, row[REC_DIAG:],
-                                           monitor[M_CRACKED_MIN_P])
+                                           monitor[M_CRACKED_MIN_P], block_sums)
     probe_values(node_f, probe_nodes, probe_sides, row, REC_DIAG + N_DIAG)
 
 
@@ -60,9 +60,9 @@ def record_state(cell_f, node_f, node_i, k, t, step, rec_t, rec_step, rec_x_minu
 @njit(**JIT)
 def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right, faces,
                  t, t_target, cfl, step_rule, order, eps, events, n_events, diag, steps_out,
-                 probe_nodes, probe_sides, check_geometry, monitor, record_every, record_from,
-                 record_count, rec_t, rec_step, rec_x_minus, rec_x_plus, rec_vacuum, rec_p,
-                 rec_u, threads):
+                 probe_nodes, probe_sides, check_geometry, monitor, block_sums, record_every,
+                 record_from, record_count, rec_t, rec_step, rec_x_minus, rec_x_plus, rec_vacuum,
+                 rec_p, rec_u, threads):
     """Step from t towards t_target. Returns (status, t, steps taken, events stored).
 
     ``threads``: None for one thread, else the parallel loops (see :func:`advance`).
@@ -105,8 +105,8 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
         row = steps_out[taken]
         row[REC_T] = t_new
         row[REC_DT] = dt
-        record_step(params, cell_f, cell_i, node_f, node_i, row, monitor, probe_nodes,
-                    probe_sides, threads)
+        record_step(params, cell_f, cell_i, node_f, node_i, row, monitor, block_sums,
+                    probe_nodes, probe_sides, threads)
         t = t_new
         taken += 1
         if record_every > 0 and (record_from + taken) % record_every == 0:
@@ -123,8 +123,8 @@ def advance_many(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_ri
 def compile_other_passes(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left, bc_right,
                          faces, t, t_target, cfl, step_rule, order, eps, events, n_events, diag,
                          steps_out, probe_nodes, probe_sides, check_geometry, monitor,
-                         record_every, record_from, record_count, rec_t, rec_step, rec_x_minus,
-                         rec_x_plus, rec_vacuum, rec_p, rec_u, threads):
+                         block_sums, record_every, record_from, record_count, rec_t, rec_step,
+                         rec_x_minus, rec_x_plus, rec_vacuum, rec_p, rec_u, threads):
     """Never run. Compiled for :func:`advance_many`'s argument types, it compiles the
     two kernels of a step that do not depend on the node solver,
     :func:`emuscl.scheme.step.finish_step` and :func:`record_step`, with the argument types
@@ -136,6 +136,6 @@ def compile_other_passes(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_lef
     status, dt, found = finish_step(params, cell_f, cell_i, node_f, node_i, bc_kind, bc_left,
                                     bc_right, faces, t, cfl, step_rule, order, eps,
                                     events[n_events:], diag, threads, found, t_target - t)
-    record_step(params, cell_f, cell_i, node_f, node_i, steps_out[found], monitor, probe_nodes,
-                probe_sides, threads)
+    record_step(params, cell_f, cell_i, node_f, node_i, steps_out[found], monitor, block_sums,
+                probe_nodes, probe_sides, threads)
     return status
