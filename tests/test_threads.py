@@ -93,3 +93,38 @@ def test_pure_python_mode_runs_the_same_scheme(monkeypatch, decks):
     # libm in Python and in LLVM may differ in the last bit of pow/log/exp
     np.testing.assert_allclose(np.array(python["cells"]), jitted.grid.cell_f[:4],
                                rtol=1e-12, atol=1e-15)
+
+
+_POOL_SCRIPT = """
+import json, os
+import numba
+from emuscl.scheme.driver import use_threads
+use_threads(10)
+print(json.dumps({"layer": numba.threading_layer(), "left": "OMP_WAIT_POLICY" in os.environ}))
+"""
+
+
+def _start_pool(**settings):
+    """Start the threading layer in a fresh process through emuscl: (the layer's name,
+    whether OMP_WAIT_POLICY was left in the environment, GNU OpenMP's settings)."""
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT")}
+    env.update(settings, OMP_DISPLAY_ENV="VERBOSE")
+    out = subprocess.run([sys.executable, "-c", _POOL_SCRIPT], env=env, cwd=ROOT,
+                         capture_output=True, text=True, timeout=300, check=True)
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    if result["layer"] != "omp" or "GOMP_SPINCOUNT" not in out.stderr:
+        pytest.skip(f"threading layer {result['layer']!r} is not GNU OpenMP")
+    return result["left"], out.stderr
+
+
+def test_waiting_threads_sleep_and_the_environment_stays_the_users():
+    left, shown = _start_pool()
+    assert "GOMP_SPINCOUNT = '0'" in shown  # OMP_WAIT_POLICY=PASSIVE; libgomp's default spins
+    assert not left
+
+
+def test_a_users_wait_policy_is_kept():
+    _, shown = _start_pool(OMP_WAIT_POLICY="ACTIVE")
+    assert "OMP_WAIT_POLICY = 'ACTIVE'" in shown
+    _, shown = _start_pool(GOMP_SPINCOUNT="1234")
+    assert "GOMP_SPINCOUNT = '1234'" in shown

@@ -29,6 +29,13 @@ EVENT_ROWS_PER_NODE = 8
 MIN_EVENT_ROWS = 4096
 #: Smaller grids step on one thread (``EMUSCL_THREADS`` overrides).
 PARALLEL_THRESHOLD = 20_000
+#: The OpenMP threading layer's settings unless the user sets them (docs/kernels.md,
+#: "Threads on a shared machine"): a thread waiting for the other one sleeps at once
+#: rather than spinning (GNU OpenMP's default spins for 300,000 rounds, so between the
+#: passes of a step it never sleeps).
+THREAD_POOL_DEFAULTS = {"OMP_WAIT_POLICY": "PASSIVE"}
+#: The user's own waiting settings: with any of them set, the layer reads only those.
+WAIT_SETTINGS = ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT")
 #: Columns of a step record per probe: u, p, x.
 PROBE_COLUMNS = 3
 
@@ -48,15 +55,37 @@ def threads_for(n_cells: int) -> int:
 
 def use_threads(n_cells: int):
     """Set Numba's thread count for a grid (:func:`threads_for`) and return the kernels'
-    ``threads`` argument: None for one thread (the serial loops), else the count."""
+    ``threads`` argument: None for one thread (the serial loops), else the count.
+
+    The first call starts Numba's threading layer with :data:`THREAD_POOL_DEFAULTS`
+    (:func:`start_thread_pool`)."""
     threads = threads_for(n_cells)
     try:
         import numba
 
-        numba.set_num_threads(threads)
+        start_thread_pool(numba, threads)
     except Exception:  # pragma: no cover - NUMBA_DISABLE_JIT or no threading layer
         return None
     return threads if threads > 1 else None
+
+
+def start_thread_pool(numba, threads: int) -> None:
+    """``numba.set_num_threads(threads)``; the call that loads Numba's threading layer
+    sees :data:`THREAD_POOL_DEFAULTS` in the environment unless the user set one of
+    :data:`WAIT_SETTINGS`.
+
+    The OpenMP layer reads its settings once, when it loads; the variables are set only
+    around that call, so the process's environment (and a child's) stays the user's. A
+    program that loaded the layer before keeps its own settings."""
+    if any(name in os.environ for name in WAIT_SETTINGS):
+        numba.set_num_threads(threads)
+        return
+    os.environ.update(THREAD_POOL_DEFAULTS)
+    try:
+        numba.set_num_threads(threads)
+    finally:
+        for name in THREAD_POOL_DEFAULTS:
+            os.environ.pop(name, None)
 
 
 @dataclass(frozen=True)
