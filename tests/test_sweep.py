@@ -321,6 +321,60 @@ def test_cases_go_in_one_map_and_come_back_as_one_bytes_object(decks, client, re
         reference["step_count"].values.ravel()[0])
 
 
+def test_results_are_fetched_in_the_event_loop_not_in_the_sweeps_thread(
+        decks, client, reference, tmp_path, monkeypatch):
+    """run_sweep takes each finished case from a queue that the client's event loop fills
+    (executor._fetch_as_completed): its own thread makes no Future.result call (a round
+    trip to the event loop per case); the result equals the reference sweep's."""
+    import threading
+
+    from distributed import Future
+
+    sweep_thread = threading.get_ident()
+    calls = []
+    result = Future.result
+
+    def recording_result(self, *args, **kwargs):
+        if threading.get_ident() == sweep_thread:
+            calls.append(self.key)
+        return result(self, *args, **kwargs)
+
+    monkeypatch.setattr(Future, "result", recording_result)
+    ds = sw.run_sweep(decks / "grid.toml", tmp_path, client=client, progress=False)
+    assert calls == []
+    xr.testing.assert_identical(_without_run_time(ds), _without_run_time(reference))
+
+
+class _LosingClient(_RecordingClient):
+    """A client whose fetch of the first finished case fails as a lost connection would."""
+
+    lost = None
+
+    def gather(self, futures, *args, **kwargs):
+        if self.lost is None:
+            self.lost = futures.key
+
+            async def lost():
+                raise OSError("the connection to the worker was lost")
+
+            return lost()
+        return self._client.gather(futures, *args, **kwargs)
+
+
+def test_a_result_that_cannot_be_fetched_fails_its_case_and_the_sweep_goes_on(
+        decks, client, tmp_path):
+    """An error fetching a case's result (raised in the event loop) reaches the sweep as
+    that case's failure, transient (a re-run tries it again); the other cases finish."""
+    losing = _LosingClient(client)
+    ds = sw.run_sweep(decks / "grid.toml", tmp_path, client=losing, progress=False)
+    status = ds["status"].values.ravel()
+    assert (status == "ok").sum() == 5 and (status == "failed").sum() == 1
+    error = ds["error"].values.ravel()[status == "failed"][0]
+    assert error == "OSError: the connection to the worker was lost"
+    lines = [json.loads(line) for line in (tmp_path / "manifest.jsonl").read_text().splitlines()]
+    assert [line["transient"] for line in lines if line["status"] == "failed"] == [True]
+
+
 def test_run_case_rewrites_only_the_run_file_it_returns(decks, monkeypatch):
     """Without keep_run the case's run file is read once and dropped, without the
     canonical rewrite; with keep_run the returned file is canonical, as before."""

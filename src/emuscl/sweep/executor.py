@@ -7,7 +7,8 @@ result in one bytes object), every case in one :meth:`distributed.Client.map`, t
 :class:`distributed.LocalCluster` (the default: one single-threaded worker process per
 core), a cluster reached through ``--scheduler ADDRESS`` (e.g. a Slurm cluster started
 with dask-jobqueue; a ``tls://`` one with the certificates of :func:`tls_security`) -- and
-collects the cases as they finish.
+collects the cases as they finish, their results fetched in the client's event loop
+(:func:`_fetch_as_completed`).
 
 Faults
 ------
@@ -33,6 +34,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import queue
 import sys
 from pathlib import Path
 from typing import Callable
@@ -261,8 +263,6 @@ def _add_recorded(sweep: Sweep, records: dict[int, dict], manifest: Manifest) ->
 
 def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, case_timeout):
     """Submit ``todo`` to ``client`` and record the results as they arrive."""
-    from distributed import as_completed
-
     if progress is None:
         progress = sys.stderr.isatty()
     bar = None
@@ -282,17 +282,20 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, 
                                retries=RETRIES)
         futures = dict(zip(submitted, todo))
         pending.update(submitted)
-        for future in as_completed(submitted):
+        finished = _fetch_as_completed(client, submitted)
+        for _ in submitted:
+            future, data, error = finished.get()
             case = futures[future]
             pending.discard(future)
             transient = False
             try:
-                result = unpack_result(future.result())
+                if error is not None:
+                    raise error
+                result = unpack_result(data)
             except Exception as exc:  # KilledWorker, a lost scheduler, ...
                 result = {"status": "failed", "error": one_line(exc, with_type=True),
                           "metrics": {n: math.nan for n in names}, "run_file": None}
                 transient = True
-            future.release()
             run_file = result.pop("run_file", None)
             if keep is not None and run_file is not None:
                 write_atomic(_kept_path(keep, sweep, case), run_file)
@@ -309,6 +312,28 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, 
             client.cancel(list(pending))
         if bar is not None:
             bar.close()
+
+
+def _fetch_as_completed(client, futures) -> queue.SimpleQueue:
+    """A queue that receives ``(future, result, None)`` or ``(future, None, exception)``
+    for each of ``futures`` as it finishes, its result fetched (and the future released)
+    in the client's event loop: this thread only wakes to take each one, where
+    :class:`distributed.as_completed` wakes it ten times a second and ``Future.result``
+    is one more round trip to the event loop per case."""
+    finished = queue.SimpleQueue()
+    for future in futures:
+        client.loop.add_callback(_fetch, client, future, finished.put)
+    return finished
+
+
+async def _fetch(client, future, put) -> None:
+    """Wait for ``future``, fetch its result and release it; ``put`` the outcome."""
+    try:
+        outcome = (future, await client.gather(future, asynchronous=True), None)
+    except BaseException as exc:  # noqa: BLE001 - raised again in the sweep's thread
+        outcome = (future, None, exc)
+    future.release()
+    put(outcome)
 
 
 def case_record(case: Case, result: dict, names, transient: bool = False) -> dict:
