@@ -129,6 +129,24 @@ def curve_dp_ddelta(a_s, beta, G, d1, d2, delta):
 
 
 @njit(**JIT)
+def curve_of_state(params, row, V, P):
+    """(a_s, beta, G, delta_1, delta_2, P_1 - P_s, P_2 - P_s): the curve through the solid
+    or water state s = (V, P) (module docstring), with the pressure rises to its yield
+    points (:func:`curve_dp`), for :func:`curve_delta_within`. The power (V_a/V)^beta is
+    taken once for a_s and the shear (2.3a) (:func:`clipped_tau` takes it again)."""
+    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
+    ratio = (v_a / V) ** beta
+    a_s = m * ratio
+    tau = 0.0
+    if int(params[row, PHASE]) == SOLID:
+        half_y = 0.5 * params[row, YIELD_Y]
+        tau = min(max(0.75 * (P - (m / beta * (ratio - 1.0) + p_a)), -half_y), half_y)
+    d1, d2 = yield_deltas(params, row, tau)
+    return (a_s, beta, G, d1, d2, curve_dp(a_s, beta, G, d1, d2, d1),
+            curve_dp(a_s, beta, G, d1, d2, d2))
+
+
+@njit(**JIT)
 def curve_delta(a_s, beta, G, d1, d2, dp):
     """Invert curve_dp: the delta at which P - P_s = dp (nan below the curve's floor).
 
@@ -136,8 +154,15 @@ def curve_delta(a_s, beta, G, d1, d2, dp):
     increasing in delta) by Newton from its tangent at s, which converges monotonically
     from above (Section 3.1: 'converges if its initial value is set as V_2').
     """
-    dp1 = curve_dp(a_s, beta, G, d1, d2, d1)
-    dp2 = curve_dp(a_s, beta, G, d1, d2, d2)
+    return curve_delta_within(a_s, beta, G, d1, d2, curve_dp(a_s, beta, G, d1, d2, d1),
+                              curve_dp(a_s, beta, G, d1, d2, d2), dp)
+
+
+@njit(**JIT)
+def curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, dp):
+    """:func:`curve_delta` with the curve's pressure rises to its yield points,
+    dp1 = curve_dp(.., d1) and dp2 = curve_dp(.., d2), known (a side's summary, a cell's
+    :func:`curve_of_state`)."""
     if dp > dp2 or dp < dp1:
         shift = (4.0 / 3.0) * G * (d2 if dp > dp2 else d1)
         arg = beta * (dp - shift) / a_s

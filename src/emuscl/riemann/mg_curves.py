@@ -47,6 +47,7 @@ from .sides import (
     ELASTIC_SHOCK,
     ELASTOPLASTIC_SHOCK,
     MG_SIDE,
+    NO_CURVE_SLOTS,
     NO_WAVE,
     RAREFACTION,
     S_C,
@@ -239,7 +240,8 @@ def mg_side(params, row, V, P, tau):
         c_s = math.sqrt(max(c2_h, 0.0))
     nan = math.nan
     side = (float(MG_SIDE), V, P, c_s, 0.0, 0.0, G, d1, d2, P, P, c_s, nan, 0.0,
-            e, tau, e, 0.0, rho0, c0, s1, s2, s3, gamma0, a, mu_max, Y)  # without 1 and 2
+            e, tau, e, 0.0, rho0, c0, s1, s2, s3, gamma0, a, mu_max, Y) + NO_CURVE_SLOTS
+    # (without 1 and 2)
     p1 = P
     e1 = e
     f1 = 0.0
@@ -252,7 +254,7 @@ def mg_side(params, row, V, P, tau):
         p2, dp2, e2 = hugoniot_pressure(side, V, P, e, tau, v2, True)
         w2 = math.sqrt((p2 - P) / (V - v2))
     return (float(MG_SIDE), V, P, c_s, 0.0, 0.0, G, d1, d2, p1, p2, w2, nan, 0.0,
-            e, tau, e1, f1, rho0, c0, s1, s2, s3, gamma0, a, mu_max, Y)
+            e, tau, e1, f1, rho0, c0, s1, s2, s3, gamma0, a, mu_max, Y) + NO_CURVE_SLOTS
 
 
 @njit(**INLINE)

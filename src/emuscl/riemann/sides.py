@@ -31,10 +31,15 @@ MG_SIDE = 4
 
 # Side tuple fields: phase, V_s, P_s, C_s, a_s (Murnaghan tangent modulus), beta, G,
 # delta_1, delta_2, P_1, P_2, W_e(P_2), P_3, gamma (gas); MGR only: e_s, tau_s, e_1, the
-# u-jump of the elastic fan from s to 1, rho0, c0, s1, s2, s3, Gamma0, a, mu_max, Y.
+# u-jump of the elastic fan from s to 1, rho0, c0, s1, s2, s3, Gamma0, a, mu_max, Y;
+# solid and water only (constants of the side's curve that every evaluation would
+# otherwise recompute): P_1 - P_s, P_2 - P_s (as curve_dp gives them), -V_2 = -V_s e^-d2,
+# and the precursor's u-jump sqrt((P_2 - P_s)(V_s - V_2)).
 (S_PHASE, S_V, S_P, S_C, S_A, S_BETA, S_G, S_D1, S_D2, S_P1, S_P2, S_W2, S_P3, S_GAMMA,
  S_E, S_TAU, S_E1, S_F1, S_RHO0, S_C0, S_S1, S_S2, S_S3, S_GAMMA0, S_MGA, S_MU_MAX,
- S_Y) = range(27)
-N_SIDE = 27
+ S_Y, S_DP1, S_DP2, S_NV2, S_F2) = range(31)
+N_SIDE = 31
 #: Zeros for the MGR slots of the paper's sides.
-NO_MG_SLOTS = (0.0,) * (N_SIDE - S_E)
+NO_MG_SLOTS = (0.0,) * (S_DP1 - S_E)
+#: Zeros for the solid and water slots of the other sides.
+NO_CURVE_SLOTS = (0.0,) * (N_SIDE - S_DP1)

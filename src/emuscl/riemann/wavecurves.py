@@ -29,13 +29,10 @@ import numpy as np
 from numba import njit
 
 from ..eos import (
-    clipped_tau,
-    curve_constants,
-    curve_delta,
-    curve_dp,
+    curve_delta_within,
     curve_lagrangian_c2,
+    curve_of_state,
     state_lagrangian_c2,
-    yield_deltas,
 )
 from ..jit import INLINE, JIT
 from ..materials import GAMMA, GAS, PHASE, SOLID
@@ -50,6 +47,7 @@ from .sides import (
     ELASTIC_SHOCK,
     ELASTOPLASTIC_SHOCK,
     MG_SIDE,
+    NO_CURVE_SLOTS,
     NO_MG_SLOTS,
     NO_WAVE,
     RAREFACTION,
@@ -58,8 +56,12 @@ from .sides import (
     S_C,
     S_D1,
     S_D2,
+    S_DP1,
+    S_DP2,
+    S_F2,
     S_G,
     S_GAMMA,
+    S_NV2,
     S_P,
     S_P1,
     S_P2,
@@ -87,7 +89,7 @@ def side_state(params, row, V, P, tau):
         gamma = params[row, GAMMA]
         c_s = math.sqrt(gamma * P / V) if P > 0.0 else 0.0
         return (float(GAS), V, P, c_s, 0.0, 0.0, 0.0, 0.0, 0.0, P, P, c_s, P,
-                gamma) + NO_MG_SLOTS
+                gamma) + NO_MG_SLOTS + NO_CURVE_SLOTS
     if is_mie_gruneisen(params, row):
         return mg_side(params, row, V, P, tau)
     return _condensed_side(params, row, V, P)
@@ -97,20 +99,19 @@ def side_state(params, row, V, P, tau):
 def _condensed_side(params, row, V, P):
     """:func:`side_state` of a solid or water row."""
     phase = int(params[row, PHASE])
-    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
-    a_s = m * (v_a / V) ** beta
-    tau = clipped_tau(params, row, V, P)
-    d1, d2 = yield_deltas(params, row, tau)
-    p1 = P + curve_dp(a_s, beta, G, d1, d2, d1)
-    p2 = P + curve_dp(a_s, beta, G, d1, d2, d2)
+    a_s, beta, G, d1, d2, dp1, dp2 = curve_of_state(params, row, V, P)
+    p1 = P + dp1
+    p2 = P + dp2
     elastic_c2 = state_lagrangian_c2(a_s, G, V)
+    precursor_dv = -V * math.expm1(-d2)  # V_s - V_2
     if d2 > ZERO_PRECURSOR:
-        w2 = math.sqrt((p2 - P) / (-V * math.expm1(-d2)))
+        w2 = math.sqrt((p2 - P) / precursor_dv)
     else:
         w2 = math.sqrt(elastic_c2)
     p3 = math.nan if phase == SOLID else p2
     c_s = math.sqrt(elastic_c2)  # on a yield line too (state_lagrangian_c2)
-    return (float(phase), V, P, c_s, a_s, beta, G, d1, d2, p1, p2, w2, p3, 0.0) + NO_MG_SLOTS
+    return ((float(phase), V, P, c_s, a_s, beta, G, d1, d2, p1, p2, w2, p3, 0.0) + NO_MG_SLOTS
+            + (dp1, dp2, -V * math.exp(-d2), math.sqrt((p2 - P) * precursor_dv)))
 
 
 @njit(**JIT)
@@ -264,7 +265,7 @@ def _condensed_curve(side, P):
     d1 = side[S_D1]
     d2 = side[S_D2]
     dp = P - p_s
-    delta = curve_delta(a_s, beta, G, d1, d2, dp)
+    delta = curve_delta_within(a_s, beta, G, d1, d2, side[S_DP1], side[S_DP2], dp)
     if math.isnan(delta):
         return math.nan, math.nan
     c2 = curve_lagrangian_c2(a_s, beta, G, d1, d2, v_s, delta)
@@ -275,13 +276,14 @@ def _condensed_curve(side, P):
             integral += _plastic_integral(side, delta, d1)
         return -integral, 1.0 / math.sqrt(c2)
     p2 = side[S_P2]
-    if P > p2:
-        dv2 = -v_s * math.exp(-d2) * math.expm1(-(delta - d2))
+    # d2 = 0 (water; a solid on its compression yield line): V_2 = V_s, P_2 = P_s, and
+    # the two-shock case below gives the single shock's numbers bit for bit
+    if P > p2 and d2 != 0.0:
+        dv2 = side[S_NV2] * math.expm1(-(delta - d2))
         dp2 = P - p2
         wp = math.sqrt(dp2 / dv2) if dv2 > 0.0 else math.sqrt(c2)
         if wp <= side[S_W2]:  # P <= P_3: the plastic shock trails the precursor (3.7)
-            f2 = math.sqrt((p2 - p_s) * (-v_s * math.expm1(-d2)))
-            return f2 + dp2 / wp, 0.5 * (1.0 / wp + wp / c2)
+            return side[S_F2] + dp2 / wp, 0.5 * (1.0 / wp + wp / c2)
     dv = -v_s * math.expm1(-delta)
     w = math.sqrt(dp / dv) if dv > 0.0 else math.sqrt(c2)
     return dp / w, 0.5 * (1.0 / w + w / c2)
@@ -338,7 +340,7 @@ def _condensed_waves(side, P):
     d2 = side[S_D2]
     is_solid = side[S_PHASE] == SOLID
     dp = P - p_s
-    delta = curve_delta(a_s, beta, G, d1, d2, dp)
+    delta = curve_delta_within(a_s, beta, G, d1, d2, side[S_DP1], side[S_DP2], dp)
     v_star = v_s * math.exp(-delta)
     c_star = math.sqrt(curve_lagrangian_c2(a_s, beta, G, d1, d2, v_s, delta))
     if dp == 0.0:
@@ -360,7 +362,7 @@ def _condensed_waves(side, P):
     if P <= p2:
         w = math.sqrt(dp / (-v_s * math.expm1(-delta)))
         return v_star, c_star, ELASTIC_SHOCK, w, 0.0, 0.0, 0.0
-    dv2 = -v_s * math.exp(-d2) * math.expm1(-(delta - d2))
+    dv2 = side[S_NV2] * math.expm1(-(delta - d2))
     wp = math.sqrt((P - p2) / dv2) if dv2 > 0.0 else c_star
     if wp > side[S_W2]:  # P > P_3
         w = math.sqrt(dp / (-v_s * math.expm1(-delta)))

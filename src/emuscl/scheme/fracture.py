@@ -6,7 +6,7 @@ import math
 
 from numba import njit
 
-from ..eos import clipped_tau, curve_constants, curve_delta, lagrangian_sound_speed, yield_deltas
+from ..eos import curve_delta_within, curve_of_state, lagrangian_sound_speed
 from ..jit import INLINE, JIT
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, TB_LAMBDA, TB_PF, WATER
 from ..mie_gruneisen import is_mie_gruneisen
@@ -122,11 +122,8 @@ def threshold_volume(params, row, V, P, tau):
         return math.inf
     if is_mie_gruneisen(params, row):
         return threshold_volume_mg(params, row, V, P, tau, params[row, P_V])
-    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
-    a_s = m * (v_a / V) ** beta
-    tau = clipped_tau(params, row, V, P)
-    d1, d2 = yield_deltas(params, row, tau)
-    delta = curve_delta(a_s, beta, G, d1, d2, params[row, P_V] - P)
+    a_s, beta, G, d1, d2, dp1, dp2 = curve_of_state(params, row, V, P)
+    delta = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, params[row, P_V] - P)
     if math.isnan(delta):
         return math.inf
     return V * math.exp(-delta)

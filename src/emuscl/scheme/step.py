@@ -32,7 +32,7 @@ import math
 from numba import njit, prange
 
 from ..eos import (
-    clipped_tau, curve_constants, curve_delta, minimum_pressure, water_volume, yield_deltas,
+    curve_delta_within, curve_of_state, minimum_pressure, water_volume,
 )
 from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
@@ -75,14 +75,19 @@ def face_volume(params, row, V, P, dV, P_face, half):
 @njit(**JIT)
 def _condensed_face_volume(params, row, V, P, P_face):
     """:func:`face_volume` of a water or solid cell: its own p-V curve through (V, P)."""
+    return _condensed_face_volumes(params, row, V, P, P_face, P_face)[0]
+
+
+@njit(**JIT)
+def _condensed_face_volumes(params, row, V, P, P_left, P_right):
+    """The volumes of a water or solid cell's faces at P_left and P_right on its own p-V
+    curve through (V, P) (:func:`face_volume`), the curve summarised once."""
     if int(params[row, PHASE]) == WATER:
-        return water_volume(params, row, P_face)
-    m, beta, G, Y, v_a, p_a = curve_constants(params, row)
-    a_s = m * (v_a / V) ** beta
-    tau = clipped_tau(params, row, V, P)
-    d1, d2 = yield_deltas(params, row, tau)
-    delta = curve_delta(a_s, beta, G, d1, d2, P_face - P)
-    return V * math.exp(-delta)
+        return water_volume(params, row, P_left), water_volume(params, row, P_right)
+    a_s, beta, G, d1, d2, dp1, dp2 = curve_of_state(params, row, V, P)
+    delta_l = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, P_left - P)
+    delta_r = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, P_right - P)
+    return V * math.exp(-delta_l), V * math.exp(-delta_r)
 
 
 @njit(**INLINE)
@@ -135,8 +140,14 @@ def cell_faces(params, cell_f, cell_i, faces, j, plain):
     if not plain and is_mie_gruneisen(params, row):
         vl, tl, vr, tr, ok = _mie_gruneisen_faces(params, row, V, P, tau, dP)
     else:
-        vl = face_volume(params, row, V, P, dV, pl, -0.5) if dP != 0.0 or dV != 0.0 else V
-        vr = face_volume(params, row, V, P, dV, pr, 0.5) if dP != 0.0 or dV != 0.0 else V
+        vl = V
+        vr = V
+        if dP != 0.0 or dV != 0.0:
+            if int(params[row, PHASE]) == GAS:
+                vl = face_volume(params, row, V, P, dV, pl, -0.5)
+                vr = face_volume(params, row, V, P, dV, pr, 0.5)
+            else:
+                vl, vr = _condensed_face_volumes(params, row, V, P, pl, pr)
         ok = _face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)
     if not ok:
         cell_f[C_SV, j] = 0.0
