@@ -146,6 +146,10 @@ def curve_of_state(params, row, V, P):
             curve_dp(a_s, beta, G, d1, d2, d2))
 
 
+#: A :func:`curve_of_state` not yet taken.
+NO_STATE_CURVE = (math.nan,) * 7
+
+
 @njit(**JIT)
 def curve_delta(a_s, beta, G, d1, d2, dp):
     """Invert curve_dp: the delta at which P - P_s = dp (nan below the curve's floor).

@@ -103,7 +103,13 @@ def _condensed_side(params, row, V, P):
     p1 = P + dp1
     p2 = P + dp2
     elastic_c2 = state_lagrangian_c2(a_s, G, V)
-    precursor_dv = -V * math.expm1(-d2)  # V_s - V_2
+    minus_v2 = -V  # d2 = 0 (water): V_2 = V_s, no precursor (f2 is not read)
+    f2 = 0.0
+    precursor_dv = 0.0
+    if d2 != 0.0:
+        precursor_dv = -V * math.expm1(-d2)  # V_s - V_2
+        minus_v2 = -V * math.exp(-d2)
+        f2 = math.sqrt((p2 - P) * precursor_dv)
     if d2 > ZERO_PRECURSOR:
         w2 = math.sqrt((p2 - P) / precursor_dv)
     else:
@@ -111,7 +117,7 @@ def _condensed_side(params, row, V, P):
     p3 = math.nan if phase == SOLID else p2
     c_s = math.sqrt(elastic_c2)  # on a yield line too (state_lagrangian_c2)
     return ((float(phase), V, P, c_s, a_s, beta, G, d1, d2, p1, p2, w2, p3, 0.0) + NO_MG_SLOTS
-            + (dp1, dp2, -V * math.exp(-d2), math.sqrt((p2 - P) * precursor_dv)))
+            + (dp1, dp2, minus_v2, f2))
 
 
 @njit(**JIT)
@@ -194,6 +200,8 @@ def _plastic_integral(side, delta_star, delta_1):
         growth = x
     else:
         growth = math.expm1(k * x) / k
+    if delta_1 == 0.0:  # water, or a state on the tension yield line: e^0 = 1
+        return -math.sqrt(side[S_V] * side[S_A]) * growth
     return -math.sqrt(side[S_V] * side[S_A]) * math.exp(k * delta_1) * growth
 
 

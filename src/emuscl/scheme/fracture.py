@@ -122,8 +122,15 @@ def threshold_volume(params, row, V, P, tau):
         return math.inf
     if is_mie_gruneisen(params, row):
         return threshold_volume_mg(params, row, V, P, tau, params[row, P_V])
-    a_s, beta, G, d1, d2, dp1, dp2 = curve_of_state(params, row, V, P)
-    delta = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, params[row, P_V] - P)
+    return curve_threshold_volume(V, curve_of_state(params, row, V, P), params[row, P_V] - P)
+
+
+@njit(**JIT)
+def curve_threshold_volume(V, curve, dp):
+    """:func:`threshold_volume` of a solid or water cell (V, P) from its curve
+    (:func:`emuscl.eos.curve_of_state`), dp = p_v - P."""
+    a_s, beta, G, d1, d2, dp1, dp2 = curve
+    delta = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, dp)
     if math.isnan(delta):
         return math.inf
     return V * math.exp(-delta)

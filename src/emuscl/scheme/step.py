@@ -32,7 +32,7 @@ import math
 from numba import njit, prange
 
 from ..eos import (
-    curve_delta_within, curve_of_state, minimum_pressure, water_volume,
+    NO_STATE_CURVE, curve_delta_within, curve_of_state, minimum_pressure, water_volume,
 )
 from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
@@ -44,7 +44,8 @@ from ..riemann.grp import border_velocity_derivative, node_time_derivatives
 from .boundary import free_surface, solve_boundary
 from .events import record_event
 from .fracture import (
-    contact_band, contact_tension, damage_rate, has_fatigue, node_threshold, threshold_volume,
+    contact_band, contact_tension, curve_threshold_volume, damage_rate, has_fatigue,
+    node_threshold, threshold_volume,
 )
 from .geometry import area, border_velocity_source, node_sources, side_shear
 from .gasborder import beside_gas_border_cell, gas_border_faces
@@ -75,16 +76,19 @@ def face_volume(params, row, V, P, dV, P_face, half):
 @njit(**JIT)
 def _condensed_face_volume(params, row, V, P, P_face):
     """:func:`face_volume` of a water or solid cell: its own p-V curve through (V, P)."""
-    return _condensed_face_volumes(params, row, V, P, P_face, P_face)[0]
+    return _condensed_face_volumes(params, row, V, P, P_face, P_face, NO_STATE_CURVE)[0]
 
 
 @njit(**JIT)
-def _condensed_face_volumes(params, row, V, P, P_left, P_right):
+def _condensed_face_volumes(params, row, V, P, P_left, P_right, curve):
     """The volumes of a water or solid cell's faces at P_left and P_right on its own p-V
-    curve through (V, P) (:func:`face_volume`), the curve summarised once."""
+    curve through (V, P) (:func:`face_volume`), the curve summarised once: ``curve``, a
+    solid's :func:`emuscl.eos.curve_of_state` if already taken, else NO_STATE_CURVE."""
     if int(params[row, PHASE]) == WATER:
         return water_volume(params, row, P_left), water_volume(params, row, P_right)
-    a_s, beta, G, d1, d2, dp1, dp2 = curve_of_state(params, row, V, P)
+    if math.isnan(curve[0]):
+        curve = curve_of_state(params, row, V, P)
+    a_s, beta, G, d1, d2, dp1, dp2 = curve
     delta_l = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, P_left - P)
     delta_r = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, P_right - P)
     return V * math.exp(-delta_l), V * math.exp(-delta_r)
@@ -117,11 +121,12 @@ def _mie_gruneisen_faces(params, row, V, P, tau, dP):
 
 
 @njit(**INLINE)
-def cell_faces(params, cell_f, cell_i, faces, j, plain):
+def cell_faces(params, cell_f, cell_i, faces, j, plain, curve):
     """Face states (5.2a,b) of cell j; a cell whose faces would leave its EOS falls back
     to zero slopes. ``plain`` True: the grid has no gravity and no Mie-Grueneisen cell
     (:func:`is_plain_grid`), so C_HG is 0 and the faces' shear rows, read for
-    Mie-Grueneisen sides only, are left as they are."""
+    Mie-Grueneisen sides only, are left as they are. ``curve``: the cell's
+    :func:`emuscl.eos.curve_of_state` if already taken (a solid), else NO_STATE_CURVE."""
     row = cell_i[CI_ROW, j]
     V = cell_f[C_V, j]
     u = cell_f[C_U, j]
@@ -147,7 +152,7 @@ def cell_faces(params, cell_f, cell_i, faces, j, plain):
                 vl = face_volume(params, row, V, P, dV, pl, -0.5)
                 vr = face_volume(params, row, V, P, dV, pr, 0.5)
             else:
-                vl, vr = _condensed_face_volumes(params, row, V, P, pl, pr)
+                vl, vr = _condensed_face_volumes(params, row, V, P, pl, pr, curve)
         ok = _face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)
     if not ok:
         cell_f[C_SV, j] = 0.0
@@ -176,7 +181,7 @@ def _reconstruct_faces(params, cell_f, cell_i, faces):
     for j in prange(cell_f.shape[1]):
         if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
-        cell_faces(params, cell_f, cell_i, faces, j, False)
+        cell_faces(params, cell_f, cell_i, faces, j, False, NO_STATE_CURVE)
 
 
 reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
@@ -455,6 +460,7 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
     if j == n - 1:
         node_f[N_XM, n] += node_f[N_AVG_U_MINUS, n] * dt
         node_f[N_XP, n] += node_f[N_AVG_U_PLUS, n] * dt
+    curve = NO_STATE_CURVE
     vac_left = node_i[NI_VAC, j] != 0 or (j == 0 and left_open)
     vac_right = node_i[NI_VAC, j + 1] != 0 or (j == n - 1 and right_open)
     if order != 2 and not beside_gas_border_cell(params, cell_i, node_f, j):
@@ -502,17 +508,22 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
                 raw_v = node_f[N_AVG_V_MINUS, j + 1] - node_f[N_AVG_V_PLUS, j]
                 dv = _van_leer(raw_v, back_v, forward_v)
         V = cell_f[C_V, j]
+        P = cell_f[C_P, j]
         # (5.9) bounds du by V (1 - V/V_v) dm/dt >= 0 while P >= p_v (V <= V_v on
         # the cell's curve): a non-positive du needs no V_v
-        if du > 0.0 or cell_f[C_P, j] < params[row, P_V]:
+        if du > 0.0 or P < params[row, P_V]:
             v_v = math.inf  # a gas's (threshold_volume), without the call
-            if int(params[row, PHASE]) != GAS:
-                v_v = threshold_volume(params, row, V, cell_f[C_P, j], cell_f[C_TAU, j])
+            phase = int(params[row, PHASE])
+            if phase == SOLID and (plain or not is_mie_gruneisen(params, row)):
+                curve = curve_of_state(params, row, V, P)  # the faces' curve too
+                v_v = curve_threshold_volume(V, curve, params[row, P_V] - P)
+            elif phase != GAS:
+                v_v = threshold_volume(params, row, V, P, cell_f[C_TAU, j])
             du = min(du, V * (1.0 - V / v_v) * cell_mass(cell_f, node_f, j, geometry) / dt)
         cell_f[C_SV, j] = dv
         cell_f[C_SU, j] = du
         cell_f[C_SP, j] = dp
-    cell_faces(params, cell_f, cell_i, faces, j, plain)
+    cell_faces(params, cell_f, cell_i, faces, j, plain, curve)
 
 
 @njit(**INLINE)
