@@ -121,12 +121,18 @@ def _mie_gruneisen_faces(params, row, V, P, tau, dP):
 
 
 @njit(**INLINE)
-def cell_faces(params, cell_f, cell_i, faces, j, plain, curve):
+def cell_faces(params, cell_f, cell_i, faces, j, plain):
     """Face states (5.2a,b) of cell j; a cell whose faces would leave its EOS falls back
     to zero slopes. ``plain`` True: the grid has no gravity and no Mie-Grueneisen cell
     (:func:`is_plain_grid`), so C_HG is 0 and the faces' shear rows, read for
-    Mie-Grueneisen sides only, are left as they are. ``curve``: the cell's
-    :func:`emuscl.eos.curve_of_state` if already taken (a solid), else NO_STATE_CURVE."""
+    Mie-Grueneisen sides only, are left as they are."""
+    cell_faces_on(params, cell_f, cell_i, faces, j, plain, NO_STATE_CURVE)
+
+
+@njit(**INLINE)
+def cell_faces_on(params, cell_f, cell_i, faces, j, plain, curve):
+    """:func:`cell_faces` with ``curve``, the cell's :func:`emuscl.eos.curve_of_state`
+    if already taken (a solid), else NO_STATE_CURVE."""
     row = cell_i[CI_ROW, j]
     V = cell_f[C_V, j]
     u = cell_f[C_U, j]
@@ -181,7 +187,7 @@ def _reconstruct_faces(params, cell_f, cell_i, faces):
     for j in prange(cell_f.shape[1]):
         if j < 0:  # never (see emuscl.jit.loop_kernels)
             continue
-        cell_faces(params, cell_f, cell_i, faces, j, False, NO_STATE_CURVE)
+        cell_faces(params, cell_f, cell_i, faces, j, False)
 
 
 reconstruct_faces, reconstruct_faces_parallel = loop_kernels(_reconstruct_faces)
@@ -523,7 +529,7 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
         cell_f[C_SV, j] = dv
         cell_f[C_SU, j] = du
         cell_f[C_SP, j] = dp
-    cell_faces(params, cell_f, cell_i, faces, j, plain, curve)
+    cell_faces_on(params, cell_f, cell_i, faces, j, plain, curve)
 
 
 @njit(**INLINE)
