@@ -150,6 +150,14 @@ def curve_of_state(params, row, V, P):
 NO_STATE_CURVE = (math.nan,) * 7
 
 
+@njit(**INLINE)
+def curve_volume(V, curve, dp):
+    """The volume at which P - P_s = dp on ``curve``, the :func:`curve_of_state` of the
+    solid or water state (V, P_s) (nan below the curve's floor)."""
+    a_s, beta, G, d1, d2, dp1, dp2 = curve
+    return V * math.exp(-curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, dp))
+
+
 @njit(**JIT)
 def curve_delta(a_s, beta, G, d1, d2, dp):
     """Invert curve_dp: the delta at which P - P_s = dp (nan below the curve's floor).

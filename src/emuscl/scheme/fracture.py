@@ -6,7 +6,7 @@ import math
 
 from numba import njit
 
-from ..eos import curve_delta_within, curve_of_state, lagrangian_sound_speed
+from ..eos import curve_of_state, curve_volume, lagrangian_sound_speed
 from ..jit import INLINE, JIT
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, TB_LAMBDA, TB_PF, WATER
 from ..mie_gruneisen import is_mie_gruneisen
@@ -129,8 +129,5 @@ def threshold_volume(params, row, V, P, tau):
 def curve_threshold_volume(V, curve, dp):
     """:func:`threshold_volume` of a solid or water cell (V, P) from its curve
     (:func:`emuscl.eos.curve_of_state`), dp = p_v - P."""
-    a_s, beta, G, d1, d2, dp1, dp2 = curve
-    delta = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, dp)
-    if math.isnan(delta):
-        return math.inf
-    return V * math.exp(-delta)
+    volume = curve_volume(V, curve, dp)
+    return math.inf if math.isnan(volume) else volume

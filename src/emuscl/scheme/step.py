@@ -32,7 +32,7 @@ import math
 from numba import njit, prange
 
 from ..eos import (
-    NO_STATE_CURVE, curve_delta_within, curve_of_state, minimum_pressure, water_volume,
+    NO_STATE_CURVE, curve_of_state, curve_volume, minimum_pressure, water_volume,
 )
 from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
@@ -76,7 +76,9 @@ def face_volume(params, row, V, P, dV, P_face, half):
 @njit(**JIT)
 def _condensed_face_volume(params, row, V, P, P_face):
     """:func:`face_volume` of a water or solid cell: its own p-V curve through (V, P)."""
-    return _condensed_face_volumes(params, row, V, P, P_face, P_face, NO_STATE_CURVE)[0]
+    if int(params[row, PHASE]) == WATER:
+        return water_volume(params, row, P_face)
+    return curve_volume(V, curve_of_state(params, row, V, P), P_face - P)
 
 
 @njit(**JIT)
@@ -88,10 +90,7 @@ def _condensed_face_volumes(params, row, V, P, P_left, P_right, curve):
         return water_volume(params, row, P_left), water_volume(params, row, P_right)
     if math.isnan(curve[0]):
         curve = curve_of_state(params, row, V, P)
-    a_s, beta, G, d1, d2, dp1, dp2 = curve
-    delta_l = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, P_left - P)
-    delta_r = curve_delta_within(a_s, beta, G, d1, d2, dp1, dp2, P_right - P)
-    return V * math.exp(-delta_l), V * math.exp(-delta_r)
+    return curve_volume(V, curve, P_left - P), curve_volume(V, curve, P_right - P)
 
 
 @njit(**INLINE)
