@@ -107,12 +107,27 @@ def _fan_faces(params, cell_f, cell_i, node_f, node_i, faces, j, inner, side):
     faces[F_PR, j] = p_0
 
 
+@njit(**INLINE)
+def any_open_vacuum(node_i):
+    """Whether any node (the two ends included) has an open vacuum (``NI_VAC``)."""
+    flags = 0
+    for i in range(node_i.shape[1]):
+        flags |= node_i[NI_VAC, i]
+    return flags != 0
+
+
 @njit(**JIT)
 def gas_border_faces(params, cell_f, cell_i, node_f, node_i, faces, bc_kind):
     """The faces of every gas cell next to an open vacuum (an interior vacuum node, a
     vacuum boundary or a wall the gas has left) at the start of a step; a serial pass in
-    node order. A cell between two vacuums keeps its faces."""
+    node order. A cell between two vacuums keeps its faces.
+
+    A grid without an open vacuum is told apart first by a scan that only ORs the
+    vacuum flags (no branch per node, so the compiler vectorises it): the pass runs
+    between two parallel loops of every step, on one thread."""
     n = cell_f.shape[1]
+    if not (bc_kind[0] == BC_VACUUM or bc_kind[1] == BC_VACUUM or any_open_vacuum(node_i)):
+        return
     for i in range(n + 1):
         free = node_i[NI_VAC, i] != 0
         if i == 0 or i == n:

@@ -11,8 +11,9 @@ from the cache instead of compiling them. Nothing else changes: the cache is
 Numba's own, and a kernel the helper has not finished in time is simply compiled by the
 run as before.
 
-The helper starts only when the cache holds no :func:`emuscl.scheme.run.advance_many`
-for the run's argument types, Numba compiles (``NUMBA_DISABLE_JIT`` unset), the machine
+The helper starts only when neither the process (the run's trial step has compiled or
+loaded it) nor the cache holds :func:`emuscl.scheme.run.advance_many` for the run's
+argument types, Numba compiles (``NUMBA_DISABLE_JIT`` unset), the machine
 has a second core, and ``EMUSCL_PARALLEL_COMPILE`` is not ``0``. It is stopped when the
 run ends.
 """
@@ -50,7 +51,8 @@ def start(args) -> subprocess.Popen | None:
         from .run import advance_many
 
         signature = tuple(advance_many.typeof_pyval(a) for a in args)
-        if advance_many._cache is None or _is_cached(advance_many, signature):
+        if (advance_many._cache is None or signature in advance_many.overloads
+                or _is_cached(advance_many, signature)):
             return None
         payload = pickle.dumps(signature)
     except Exception:  # Numba's cache internals differ: compile on one core as before
