@@ -583,8 +583,9 @@ class Simulation:
                         writer.write_frame(t, cells, nodes)
                     break
             self._flush_steps(writer, None, 0, force=True)
-            cells, nodes = self.frame_arrays()
-            self.xt_record.add(self.steps, t, cells, nodes, last=True)
+            if self.xt_record.enabled:
+                cells, nodes = self.record_arrays()
+                self.xt_record.add(self.steps, t, cells, nodes, last=True)
             self._write_xt_record(writer)
             self._reached_end = next_frame == len(frames)
         finally:
