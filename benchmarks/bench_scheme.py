@@ -42,6 +42,9 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+#: A run whose threads waited for a core less than this fraction of its wall time counts
+#: as quiet in the two-thread comparison (:func:`parallel`).
+QUIET_WAIT = 0.02
 sys.path.insert(0, str(ROOT / "src"))
 
 from emuscl.deck import load_deck, parse_deck  # noqa: E402
@@ -150,27 +153,56 @@ def solver_floor(n, repeat):
                 scheme_updates_per_s=sim.steps * g.n_cells / wall_scheme)
 
 
+def _run_queue_wait() -> float:
+    """Seconds the threads of this process have spent runnable but not running (Linux
+    ``/proc/self/task/*/schedstat``; 0 where it is not available)."""
+    total = 0
+    try:
+        tasks = os.listdir("/proc/self/task")
+    except OSError:
+        return 0.0
+    for task in tasks:
+        try:
+            with open(f"/proc/self/task/{task}/schedstat") as stat:
+                total += int(stat.read().split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+    return total * 1e-9
+
+
 def parallel(n, repeat, steps):
     """One thread against two on Sod: interleaved runs (1, 2, 1, 2, ...) after a warm-up
     of each, so that a change in the machine's load does not favour either.
 
     The speed-up is the best run of each over ``repeat`` short runs: on a shared virtual
     machine the second core is now and then taken away for a while, which the median
-    (also reported) shows and the best run filters out."""
-    walls, cells = {1: [], 2: []}, {}
+    (also reported) shows and the best run filters out. Each run also records how long
+    its threads waited for a core (the run queue): a two-thread run needs both cores at
+    once, and another process on the machine makes it wait. The runs whose threads
+    waited less than ``QUIET_WAIT`` of their wall time give the speed-up of the code
+    itself (``quiet_speedup``, when at least two runs of each kind qualify)."""
+    walls, waits, cells = {1: [], 2: []}, {1: [], 2: []}, {}
     for threads in (1, 2):
         timed_run(sod(n), 1, max_steps=2, threads=threads)  # compile or load each path
     for _ in range(repeat):
         for threads in (1, 2):
+            waited = _run_queue_wait()
             sim, wall = timed_run(sod(n), 1, max_steps=steps, threads=threads)
+            waits[threads].append(_run_queue_wait() - waited)
             walls[threads].append(wall)
             cells[threads] = sim.grid.cell_f.copy()
     same = np.array_equal(cells[1], cells[2])
     one, two = min(walls[1]), min(walls[2])
     median_one, median_two = float(np.median(walls[1])), float(np.median(walls[2]))
+    quiet = {threads: [wall for wall, wait in zip(walls[threads], waits[threads])
+                       if wait < QUIET_WAIT * wall] for threads in (1, 2)}
+    quiet_speedup = (min(quiet[1]) / min(quiet[2])
+                     if len(quiet[1]) >= 2 and len(quiet[2]) >= 2 else None)
     return dict(one=one, two=two, speedup=one / two, median_one=median_one,
                 median_two=median_two, median_speedup=median_one / median_two,
-                repeat=repeat, steps=steps, bitwise=same)
+                repeat=repeat, steps=steps, bitwise=same,
+                quiet_runs=[len(quiet[1]), len(quiet[2])], quiet_speedup=quiet_speedup,
+                median_wait_two=float(np.median(waits[2])))
 
 
 def _children_cpu() -> float:
@@ -305,7 +337,7 @@ def section_lines(name, data) -> list[str]:
                 f"- whole scheme: {data['scheme_updates_per_s'] / 1e6:.2f} M cell-updates/s "
                 f"({data['scheme_updates_per_s'] / data['solves_per_s']:.2f} of the floor; target >= 0.5)"]
     if name == "parallel":
-        return [f"## Two cores (Sod, 10^5 cells, {data['steps']} steps from t = 0, "
+        lines = [f"## Two cores (Sod, 10^5 cells, {data['steps']} steps from t = 0, "
                 f"{data['repeat']} interleaved runs each)", "",
                 f"- best runs: one thread {data['one']:.3f} s, two threads {data['two']:.3f} s: "
                 f"speed-up {data['speedup']:.2f} (target >= 1.7); results bitwise equal: {data['bitwise']}",
@@ -314,6 +346,16 @@ def section_lines(name, data) -> list[str]:
                 "the machine: on this shared virtual machine the second core is now and then "
                 "taken away for a while)"
                 + (f"; load average {data['load']}" if data.get("load") else "")]
+        if "quiet_runs" in data:
+            quiet_one, quiet_two = data["quiet_runs"]
+            lines.append(
+                f"- runs whose threads waited for a core less than {QUIET_WAIT:.0%} of their "
+                f"wall time (the run queue, `/proc/self/task/*/schedstat`): {quiet_one} of "
+                f"{data['repeat']} with one thread, {quiet_two} with two"
+                + ("" if data["quiet_speedup"] is None else
+                   f"; the best of those: speed-up {data['quiet_speedup']:.2f}")
+                + f"; a two-thread run's median wait {1e3 * data['median_wait_two']:.0f} ms")
+        return lines
     if name == "flagship":
         lines = ["## The flagship example (explosion-steel-water-gas to 2 ms)", "",
                  f"- warm: {data['warm']:.2f} s of stepping ({data['steps']} steps; target < 1 s)"
@@ -450,7 +492,9 @@ def targets_lines(data: dict, blocks: dict) -> list[str]:
     bitwise = (str(par["bitwise"]) if par else
                (re.search(r"bitwise equal: (\w+)", par_block or "") or [None, "n/a"])[1])
     rows.append(("two threads / one at 10^5 cells, bitwise-equal results", ">= 1.7",
-                 f"{_fmt(speedup)}, bitwise equal: {bitwise}",
+                 f"{_fmt(speedup)}, bitwise equal: {bitwise}"
+                 + (f" (runs that did not wait for a core: {par['quiet_speedup']:.2f})"
+                    if par and par.get("quiet_speedup") is not None else ""),
                  "yes" if speedup is not None and speedup >= 1.7 and bitwise == "True" else
                  ("n/a" if speedup is None else "no"),
                  "below" + (f" (load {par_load})" if par_load else "")
