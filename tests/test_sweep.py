@@ -279,6 +279,21 @@ def test_embedded_cluster_housekeeping_runs_less_often(client):
     assert client.cluster._sync_interval == 10
 
 
+def test_embedded_cluster_runs_on_uvloop_where_it_is_installed(client):
+    """The embedded cluster's event loops, this process's and the workers', are uvloop's
+    when it can be imported (executor.UVLOOP_CONFIG), asyncio's otherwise."""
+    import importlib.util
+
+    def loop_module():
+        import asyncio
+
+        return type(asyncio.get_running_loop()).__module__.split(".")[0]
+
+    expected = "uvloop" if importlib.util.find_spec("uvloop") is not None else "asyncio"
+    assert type(client.loop.asyncio_loop).__module__.split(".")[0] == expected
+    assert set(client.run(loop_module).values()) == {expected}
+
+
 class _RecordingClient:
     """A client that records how tasks are submitted and passes everything on."""
 
@@ -345,10 +360,38 @@ def test_results_are_fetched_in_the_event_loop_not_in_the_sweeps_thread(
     xr.testing.assert_identical(_without_run_time(ds), _without_run_time(reference))
 
 
+def test_results_come_with_the_tasks_completion_kept_run_files_are_fetched(
+        decks, client, reference, tmp_path):
+    """A case's result is pushed by its task as an event (run_case_packed's push_topic),
+    so run_sweep fetches none (no Client.gather: a request to the scheduler and from it
+    to the worker per case); with --keep-runs each result, with its run file, is fetched.
+    Both sweeps equal the reference one."""
+    recording = _RecordingClient(client)
+    gathered = []
+
+    def gather(futures, *args, **kwargs):
+        gathered.append(futures.key)
+        return client.gather(futures, *args, **kwargs)
+
+    recording.gather = gather
+    ds = sw.run_sweep(decks / "grid.toml", tmp_path / "plain", client=recording,
+                      progress=False)
+    assert gathered == []
+    xr.testing.assert_identical(_without_run_time(ds), _without_run_time(reference))
+    ds = sw.run_sweep(decks / "grid.toml", tmp_path / "kept", client=recording,
+                      keep_runs=tmp_path / "runs", progress=False)
+    assert len(gathered) == 6 and len(list((tmp_path / "runs").iterdir())) == 6
+    xr.testing.assert_identical(_without_run_time(ds), _without_run_time(reference))
+
+
 class _LosingClient(_RecordingClient):
-    """A client whose fetch of the first finished case fails as a lost connection would."""
+    """A client whose fetch of the first finished case fails as a lost connection would;
+    it takes no pushed results (every result is fetched)."""
 
     lost = None
+
+    def subscribe_topic(self, topic, handler):
+        pass
 
     def gather(self, futures, *args, **kwargs):
         if self.lost is None:

@@ -36,6 +36,7 @@ import math
 import os
 import queue
 import sys
+import uuid
 from pathlib import Path
 from typing import Callable
 
@@ -71,6 +72,19 @@ EMBEDDED_CLUSTER_CONFIG = {
     "distributed.scheduler.active-memory-manager.start": False,
 }
 
+#: The event loop of the embedded cluster (this process's and the workers') when the
+#: uvloop package is installed (the ``sweep`` extra installs it where it exists): Dask's
+#: messages, timers and heartbeats cost less CPU on it than on asyncio's own loop.
+UVLOOP_CONFIG = {"distributed.admin.event-loop": "uvloop"}
+
+
+def _event_loop_config() -> dict:
+    """:data:`UVLOOP_CONFIG` if uvloop can be imported, else nothing (asyncio's loop)."""
+    import importlib.util
+
+    return dict(UVLOOP_CONFIG) if importlib.util.find_spec("uvloop") is not None else {}
+
+
 #: Seconds between the embedded cluster object's updates of its metadata on the
 #: scheduler (Dask's default: 1 s), which nothing in a sweep reads.
 CLUSTER_SYNC_INTERVAL = 10
@@ -88,7 +102,8 @@ def local_client(workers: int | None = None, **cluster_options):
     clusters may run at once) of the loopback interface, as the scheduler and the workers
     (docs/security.md); its scheduler allows each task :data:`RETRIES` worker deaths, and
     its housekeeping runs less often (:data:`EMBEDDED_CLUSTER_CONFIG`: Dask settings of
-    this process while the client is open, as a restarted worker takes them then).
+    this process while the client is open, as a restarted worker takes them then), on
+    uvloop's event loop where it is installed (:data:`UVLOOP_CONFIG`).
     ``cluster_options`` go to ``LocalCluster``.
     """
     import logging
@@ -104,7 +119,7 @@ def local_client(workers: int | None = None, **cluster_options):
     # set while the cluster lives: a nanny starts a worker again after a death with the
     # configuration of this process at that time
     with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES,
-                          **EMBEDDED_CLUSTER_CONFIG}):
+                          **EMBEDDED_CLUSTER_CONFIG, **_event_loop_config()}):
         cluster = LocalCluster(**options)
         try:
             with Client(cluster) as client:
@@ -273,16 +288,20 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, 
                    unit="case", desc="emuscl sweep", file=sys.stderr)
     names = sweep.metric_names
     pending = set()
+    # the results come as events of this topic with the tasks' completion (kept run files,
+    # too large for an event, are fetched): subscribed before the tasks are submitted
+    topic = None if keep is not None else f"emuscl-sweep-{uuid.uuid4().hex}"
+    pushed = _subscribe(client, topic) if topic is not None else None
     try:
         # one graph for all the cases, in their order: one message to the scheduler
         submitted = client.map(run_case_packed, [sweep.deck_text] * len(todo),
                                [sweep.files] * len(todo), [case.overrides for case in todo],
                                [names] * len(todo), source=sweep.deck_source,
                                keep_run=keep is not None, timeout=case_timeout, pure=False,
-                               retries=RETRIES)
+                               retries=RETRIES, push_topic=topic)
         futures = dict(zip(submitted, todo))
         pending.update(submitted)
-        finished = _fetch_as_completed(client, submitted)
+        finished = _fetch_as_completed(client, submitted, pushed)
         for _ in submitted:
             future, data, error = finished.get()
             case = futures[future]
@@ -310,19 +329,55 @@ def _execute(client, sweep, todo, records, manifest, keep, progress, on_result, 
     finally:
         if pending:
             client.cancel(list(pending))
+        if topic is not None:
+            pushed.clear()
+            with contextlib.suppress(Exception):  # a client already closed
+                client.unsubscribe_topic(topic)
         if bar is not None:
             bar.close()
 
 
-def _fetch_as_completed(client, futures) -> queue.SimpleQueue:
+def _subscribe(client, topic: str) -> dict:
+    """Subscribe ``client`` to the results that :func:`run_case_packed` pushes as events
+    of ``topic``; returns the dict (task key: result bytes) the event loop fills."""
+    pushed = {}
+
+    def take(event) -> None:
+        key, data = event[1]
+        pushed[key] = data
+
+    client.subscribe_topic(topic, take)
+    return pushed
+
+
+def _fetch_as_completed(client, futures, pushed: dict | None = None) -> queue.SimpleQueue:
     """A queue that receives ``(future, result, None)`` or ``(future, None, exception)``
-    for each of ``futures`` as it finishes, its result fetched (and the future released)
-    in the client's event loop: this thread only wakes to take each one, where
-    :class:`distributed.as_completed` wakes it ten times a second and ``Future.result``
-    is one more round trip to the event loop per case."""
+    for each of ``futures`` as it finishes, the future then released: this thread only
+    wakes to take each one, where :class:`distributed.as_completed` wakes it ten times a
+    second and ``Future.result`` is one more round trip to the event loop per case.
+
+    A finished future whose result the task pushed (``pushed``, :func:`_subscribe`: the
+    event arrives before the completion) is taken from there, in Dask's callback thread
+    (``Future.add_done_callback``); every other one -- no ``pushed``, a result too large
+    to push, a failed or cancelled task -- is fetched in the client's event loop
+    (``Client.gather``: a request to the scheduler, and from it to the worker)."""
     finished = queue.SimpleQueue()
+    if pushed is None:
+        for future in futures:
+            client.loop.add_callback(_fetch, client, future, finished.put)
+        return finished
+
+    def done(future) -> None:
+        data = pushed.pop(future.key, None)
+        if data is not None and future.status == "finished":
+            finished.put((future, data, None))
+            with contextlib.suppress(Exception):  # a client already closed
+                future.release()
+        else:
+            client.loop.add_callback(_fetch, client, future, finished.put)
+
     for future in futures:
-        client.loop.add_callback(_fetch, client, future, finished.put)
+        future.add_done_callback(done)
     return finished
 
 

@@ -121,10 +121,40 @@ def run_case(deck_text: str, files: dict | str | os.PathLike, overrides: dict,
     return result
 
 
-def run_case_packed(*args, **kwargs) -> bytes:
+#: The largest packed result (bytes) that :func:`run_case_packed` also pushes to the
+#: client as a Dask event: a case's metrics (about 1 kB), not a kept run file. The
+#: scheduler keeps the last ``distributed.admin.low-level-log-length`` events of a topic
+#: (1000 by default), at most this size each.
+PUSH_LIMIT = 16 * 1024
+
+
+def run_case_packed(*args, push_topic: str | None = None, **kwargs) -> bytes:
     """:func:`run_case` with its result pickled (:data:`RESULT_PICKLE_PROTOCOL`): the task
-    a sweep submits (the arguments are :func:`run_case`'s)."""
-    return pickle.dumps(run_case(*args, **kwargs), protocol=RESULT_PICKLE_PROTOCOL)
+    a sweep submits (the other arguments are :func:`run_case`'s).
+
+    ``push_topic``: on a Dask worker, a result of at most :data:`PUSH_LIMIT` bytes is
+    also sent to the client as an event of that topic, ``[task key, bytes]``
+    (``Worker.log_event``), which arrives with the task's completion: the client then
+    needs no request to the scheduler and from it to the worker to fetch it
+    (:func:`emuscl.sweep.executor._fetch_as_completed`). The task's result is the same
+    bytes either way; a push that fails is dropped (the client fetches the result).
+    """
+    data = pickle.dumps(run_case(*args, **kwargs), protocol=RESULT_PICKLE_PROTOCOL)
+    if push_topic is not None and len(data) <= PUSH_LIMIT:
+        _push(push_topic, data)
+    return data
+
+
+def _push(topic: str, data: bytes) -> None:
+    """Send ``[the running task's key, data]`` to the subscribers of ``topic``, if this is
+    a Dask worker's task; nothing otherwise."""
+    try:
+        from distributed import get_worker
+
+        worker = get_worker()
+        worker.log_event(topic, [worker.get_current_task(), data])
+    except Exception:  # noqa: BLE001 - not in a worker, or an older Dask: no push
+        pass
 
 
 def unpack_result(data: bytes) -> dict:
