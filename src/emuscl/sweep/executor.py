@@ -7,8 +7,9 @@ result in one bytes object), every case in one :meth:`distributed.Client.map`, t
 :class:`distributed.LocalCluster` (the default: one single-threaded worker process per
 core), a cluster reached through ``--scheduler ADDRESS`` (e.g. a Slurm cluster started
 with dask-jobqueue; a ``tls://`` one with the certificates of :func:`tls_security`) -- and
-collects the cases as they finish, their results fetched in the client's event loop
-(:func:`_fetch_as_completed`).
+collects the cases as they finish (:func:`_fetch_as_completed`), their results pushed by
+the tasks as Dask events of a topic of the sweep (:func:`_subscribe`) or, where none was
+pushed (kept run files, failed tasks), fetched in the client's event loop.
 
 Faults
 ------

@@ -10,7 +10,8 @@ back as ``status = "failed"`` with the message.
 A sweep submits :func:`run_case_packed`: the same call, its result pickled into one bytes
 object (:func:`unpack_result` turns it back). Dask sends a dict result item by item -- a
 size estimate of every entry, a pickle per metric -- in the worker and again in the
-client process; one bytes object is one frame.
+client process; one bytes object is one frame. With ``push_topic`` it also sends those
+bytes to the client as a Dask event, which spares the client the fetch of the result.
 """
 
 from __future__ import annotations
