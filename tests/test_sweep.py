@@ -338,8 +338,9 @@ def test_cases_go_in_one_map_and_come_back_as_one_bytes_object(decks, client, re
 
 def test_results_are_fetched_in_the_event_loop_not_in_the_sweeps_thread(
         decks, client, reference, tmp_path, monkeypatch):
-    """run_sweep takes each finished case from a queue that the client's event loop fills
-    (executor._fetch_as_completed): its own thread makes no Future.result call (a round
+    """run_sweep takes each finished case from a queue that Dask's threads fill (the
+    client's event loop, or its callback thread for a pushed result:
+    executor._fetch_as_completed): its own thread makes no Future.result call (a round
     trip to the event loop per case); the result equals the reference sweep's."""
     import threading
 
