@@ -279,21 +279,6 @@ def test_embedded_cluster_housekeeping_runs_less_often(client):
     assert client.cluster._sync_interval == 10
 
 
-def test_embedded_cluster_runs_on_uvloop_where_it_is_installed(client):
-    """The embedded cluster's event loops, this process's and the workers', are uvloop's
-    when it can be imported (executor.UVLOOP_CONFIG), asyncio's otherwise."""
-    import importlib.util
-
-    def loop_module():
-        import asyncio
-
-        return type(asyncio.get_running_loop()).__module__.split(".")[0]
-
-    expected = "uvloop" if importlib.util.find_spec("uvloop") is not None else "asyncio"
-    assert type(client.loop.asyncio_loop).__module__.split(".")[0] == expected
-    assert set(client.run(loop_module).values()) == {expected}
-
-
 class _RecordingClient:
     """A client that records how tasks are submitted and passes everything on."""
 

@@ -73,19 +73,6 @@ EMBEDDED_CLUSTER_CONFIG = {
     "distributed.scheduler.active-memory-manager.start": False,
 }
 
-#: The event loop of the embedded cluster (this process's and the workers') when the
-#: uvloop package is installed (the ``sweep`` extra installs it where it exists): Dask's
-#: messages, timers and heartbeats cost less CPU on it than on asyncio's own loop.
-UVLOOP_CONFIG = {"distributed.admin.event-loop": "uvloop"}
-
-
-def _event_loop_config() -> dict:
-    """:data:`UVLOOP_CONFIG` if uvloop can be imported, else nothing (asyncio's loop)."""
-    import importlib.util
-
-    return dict(UVLOOP_CONFIG) if importlib.util.find_spec("uvloop") is not None else {}
-
-
 #: Seconds between the embedded cluster object's updates of its metadata on the
 #: scheduler (Dask's default: 1 s), which nothing in a sweep reads.
 CLUSTER_SYNC_INTERVAL = 10
@@ -103,8 +90,7 @@ def local_client(workers: int | None = None, **cluster_options):
     clusters may run at once) of the loopback interface, as the scheduler and the workers
     (docs/security.md); its scheduler allows each task :data:`RETRIES` worker deaths, and
     its housekeeping runs less often (:data:`EMBEDDED_CLUSTER_CONFIG`: Dask settings of
-    this process while the client is open, as a restarted worker takes them then), on
-    uvloop's event loop where it is installed (:data:`UVLOOP_CONFIG`).
+    this process while the client is open, as a restarted worker takes them then).
     ``cluster_options`` go to ``LocalCluster``.
     """
     import logging
@@ -120,7 +106,7 @@ def local_client(workers: int | None = None, **cluster_options):
     # set while the cluster lives: a nanny starts a worker again after a death with the
     # configuration of this process at that time
     with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES,
-                          **EMBEDDED_CLUSTER_CONFIG, **_event_loop_config()}):
+                          **EMBEDDED_CLUSTER_CONFIG}):
         cluster = LocalCluster(**options)
         try:
             with Client(cluster) as client:
