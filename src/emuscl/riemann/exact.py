@@ -43,11 +43,11 @@ from numba import njit
 
 from ..eos import minimum_pressure
 from ..jit import INLINE, JIT
-from ..materials import GAS, PHASE, YIELD_Y
+from ..materials import GAMMA, GAS, PHASE, YIELD_Y
 from ..mie_gruneisen import (
     elastic_lagrangian_c2, hydrostatic_c2, is_mie_gruneisen, state_energy,
 )
-from .grp import acoustic_row, side_row
+from .grp import acoustic_row, gas_side_row, side_row
 from .mg_curves import NO_REF, mg_reference, mg_star_from, mg_warm_start
 from .wavecurves import (
     MG_SIDE,
@@ -58,6 +58,9 @@ from .wavecurves import (
     S_P2,
     S_PHASE,
     curve_curvature,
+    gas_curvature,
+    gas_curve,
+    gas_waves,
     side_state,
     side_waves,
     wave_curve,
@@ -582,6 +585,94 @@ def _star_solution(side_l, side_r, u_l, u_r, P, fl, fr, iterations, memo_l, memo
     row_right = side_row(side_r, kind_right, P, v_right, c_right, w_right, b_right, fr)
     return NodeSolution(OK, 0, P, u_star, u_star, v_left, v_right, c_left, c_right, w_left,
                         w_right, kind_left, kind_right, iterations, row_left, row_right)
+
+
+@njit(**INLINE)
+def is_gas_pair(params, row_l, row_r):
+    """True when both sides of a node are ideal gas (no vacuum side): the pairs
+    :func:`solve_gas_pair` takes."""
+    return (row_l >= 0 and row_r >= 0 and int(params[row_l, PHASE]) == GAS
+            and int(params[row_r, PHASE]) == GAS)
+
+
+@njit(**JIT)
+def solve_gas_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess):
+    """:func:`solve_node` between two ideal-gas sides (:func:`is_gas_pair`, not quiet)
+    whose first iterate of (3.18) is accepted: returns (True, the :class:`NodeSolution`)
+    then, else (False, a placeholder) and the caller solves the node with
+    :func:`solve_node`.
+
+    The same operations as :func:`_solve_pair`, :func:`_find_root`'s first pass and
+    :func:`_star_solution` for two gas sides, with each side's summary (3.13) held as
+    four numbers (V_s, P_s, C_s, gamma) instead of the side tuple: the result is the
+    general solver's bit for bit. Declined (the general solver decides): an invalid
+    state, the same state on both sides, a non-finite F at the first iterate, a first
+    step that is neither below the resolution nor with a negligible Newton error, and a
+    vacuum test F(p_v) >= 0 (3.2) or not finite."""
+    declined = False, _failure(NOT_CONVERGED, 0)
+    if not (math.isfinite(V_l) and math.isfinite(u_l) and math.isfinite(P_l)) or V_l <= 0.0:
+        return declined
+    if not (math.isfinite(V_r) and math.isfinite(u_r) and math.isfinite(P_r)) or V_r <= 0.0:
+        return declined
+    if not (P_l > 0.0 and P_r > 0.0):
+        return declined
+    if row_l == row_r and V_l == V_r and u_l == u_r and P_l == P_r:
+        return declined
+    gamma_l = params[row_l, GAMMA]
+    gamma_r = params[row_r, GAMMA]
+    c_l = math.sqrt(gamma_l * P_l / V_l)  # side_state's C_s (P > 0)
+    c_r = math.sqrt(gamma_r * P_r / V_r)
+    du = u_r - u_l
+    scale = max(abs(P_l), abs(P_r), abs(p_v), 1.0)
+    P = _start_pressure(P_l, P_r, c_l, c_r, du, p_v, p_guess, scale)
+    # _find_root's first pass: lo = p_v, hi = inf, no previous iterate
+    fl, dfl = gas_curve(V_l, P_l, c_l, gamma_l, P)
+    fr, dfr = gas_curve(V_r, P_r, c_r, gamma_r, P)
+    F = fl + fr + du
+    dF = dfl + dfr
+    if not math.isfinite(F):
+        return declined
+    if F != 0.0:
+        lo = p_v
+        hi = math.inf
+        lo_known = False
+        if F < 0.0:
+            lo = P
+            lo_known = True
+        else:
+            hi = P
+        P_new = P - F / dF
+        u_scale = abs(u_l) + abs(u_r) + abs(fl) + abs(fr)
+        tolerance = 1e-14 * abs(P) + 1e-14 * u_scale / dF + 1e-300
+        step = P_new - P
+        done = abs(step) <= tolerance
+        if not done and lo < P_new < hi:
+            curvature = (gas_curvature(P_l, c_l, gamma_l, P, fl, dfl)
+                         + gas_curvature(P_r, c_r, gamma_r, P, fr, dfr))
+            if 0.5 * curvature * step * step <= 0.1 * tolerance * dF:
+                fl += dfl * step
+                fr += dfr * step
+                P = P_new
+                done = True
+        if not done:
+            return declined
+        if not lo_known:
+            f_lo = (gas_curve(V_l, P_l, c_l, gamma_l, p_v)[0]
+                    + gas_curve(V_r, P_r, c_r, gamma_r, p_v)[0] + du)
+            if not (math.isfinite(f_lo) and f_lo < 0.0):
+                return declined
+    # _star_solution
+    u_star = 0.5 * ((u_l - fl) + (u_r + fr))
+    v_left, c_left, kind_left, w_left, b_left, c, d = gas_waves(V_l, P_l, c_l, gamma_l, P)
+    v_right, c_right, kind_right, w_right, b_right, c, d = gas_waves(V_r, P_r, c_r, gamma_r, P)
+    if kind_left == NO_WAVE:
+        w_left = c_l
+    if kind_right == NO_WAVE:
+        w_right = c_r
+    row_left = gas_side_row(c_l, P_l, kind_left, P, c_left, fl)
+    row_right = gas_side_row(c_r, P_r, kind_right, P, c_right, fr)
+    return True, NodeSolution(OK, 0, P, u_star, u_star, v_left, v_right, c_left, c_right,
+                              w_left, w_right, kind_left, kind_right, 1, row_left, row_right)
 
 
 @njit(**JIT)

@@ -142,6 +142,29 @@ def fluid_rarefaction_row(c_side, c_star, w_chord):
 
 
 @njit(**INLINE)
+def chord_rarefaction_row(c_side, p_side, P_star, c_star, f):
+    """The row of a water or gas rarefaction (:func:`fluid_rarefaction_row`) with the
+    chord speed (P* - P_s)/f of its fan, (4.4j), (4.4o) (C_s where that is not a
+    positive number)."""
+    w_chord = (P_star - p_side) / f
+    if not (w_chord > 0.0 and math.isfinite(w_chord)):
+        w_chord = c_side
+    return fluid_rarefaction_row(c_side, c_star, w_chord)
+
+
+@njit(**INLINE)
+def gas_side_row(c_side, p_side, kind, P_star, c_star, f):
+    """:func:`side_row` of an ideal-gas side (sound speed ``c_side``, pressure
+    ``p_side``): the acoustic row without a wave, the chord row of a rarefaction, the
+    characteristic relation at C* for a shock."""
+    if kind == NO_WAVE:
+        return acoustic_row(c_side)
+    if kind == RAREFACTION:
+        return chord_rarefaction_row(c_side, p_side, P_star, c_star, f)
+    return acoustic_row(c_star)
+
+
+@njit(**INLINE)
 def side_row(side, kind, P_star, v_star, c_star, w_lead, w_trail, f):
     """The row (a_1, a_2, b_1, b_2) of (4.4a) for one side.
 
@@ -157,10 +180,7 @@ def side_row(side, kind, P_star, v_star, c_star, w_lead, w_trail, f):
         # C_s: the fan's head speed (w_lead)
         return solid_rarefaction_row(w_lead, c_star if c_star > 0.0 else w_lead)
     if kind == RAREFACTION:
-        w_chord = (P_star - side[S_P]) / f
-        if not (w_chord > 0.0 and math.isfinite(w_chord)):
-            w_chord = c_side
-        return fluid_rarefaction_row(c_side, c_star, w_chord)
+        return chord_rarefaction_row(c_side, side[S_P], P_star, c_star, f)
     if side[S_PHASE] == MG_SIDE:
         return mg_shock_row(side, kind, P_star, v_star, c_star, w_lead, w_trail)
     if kind == ELASTIC_PLASTIC_SHOCKS:

@@ -38,7 +38,8 @@ from ..jit import INLINE, JIT, loop_kernels, pick_loop
 from ..materials import GAS, P_V, PHASE, SOLID, TB_K, WATER
 from ..mie_gruneisen import is_mie_gruneisen
 from ..riemann.exact import (
-    MATERIAL_LEFT, MATERIAL_RIGHT, OK, is_quiet_node, quiet_solution, solve_node,
+    MATERIAL_LEFT, MATERIAL_RIGHT, OK, is_gas_pair, is_quiet_node, quiet_solution,
+    solve_gas_pair, solve_node,
 )
 from ..riemann.grp import border_velocity_derivative, node_time_derivatives
 from .boundary import free_surface, solve_boundary
@@ -264,8 +265,13 @@ def solve_interior_node(params, cell_f, cell_i, node_f, node_i, faces, i, order,
         return store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps,
                                    cfl, step_rule, dt_max, geometry, band,
                                    quiet_solution(params, row_l, vl, ul, pl, tl))
-    res = solve_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v,
-                     node_f[N_PGUESS, i])
+    accepted = False
+    if is_gas_pair(params, row_l, row_r):  # the common case of a gas grid: one iterate
+        accepted, res = solve_gas_pair(params, row_l, vl, ul, pl, row_r, vr, ur, pr, p_v,
+                                       node_f[N_PGUESS, i])
+    if not accepted:
+        res = solve_node(params, row_l, vl, ul, pl, tl, row_r, vr, ur, pr, tr, p_v,
+                         node_f[N_PGUESS, i])
     if res.status != OK:
         node_i[NI_STATUS, i] = res.status
         return 1, dt_max
