@@ -596,6 +596,12 @@ def is_gas_pair(params, row_l, row_r):
 
 
 @njit(**JIT)
+def _declined():
+    """What :func:`solve_gas_pair` returns for a problem it leaves to :func:`solve_node`."""
+    return False, _failure(NOT_CONVERGED, 0)
+
+
+@njit(**INLINE)
 def solve_gas_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_guess):
     """:func:`solve_node` between two ideal-gas sides (:func:`is_gas_pair`, not quiet)
     whose first iterate of (3.18) is accepted: returns (True, the :class:`NodeSolution`)
@@ -609,15 +615,14 @@ def solve_gas_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_gu
     state, the same state on both sides, a non-finite F at the first iterate, a first
     step that is neither below the resolution nor with a negligible Newton error, and a
     vacuum test F(p_v) >= 0 (3.2) or not finite."""
-    declined = False, _failure(NOT_CONVERGED, 0)
     if not (math.isfinite(V_l) and math.isfinite(u_l) and math.isfinite(P_l)) or V_l <= 0.0:
-        return declined
+        return _declined()
     if not (math.isfinite(V_r) and math.isfinite(u_r) and math.isfinite(P_r)) or V_r <= 0.0:
-        return declined
+        return _declined()
     if not (P_l > 0.0 and P_r > 0.0):
-        return declined
+        return _declined()
     if row_l == row_r and V_l == V_r and u_l == u_r and P_l == P_r:
-        return declined
+        return _declined()
     gamma_l = params[row_l, GAMMA]
     gamma_r = params[row_r, GAMMA]
     c_l = math.sqrt(gamma_l * P_l / V_l)  # side_state's C_s (P > 0)
@@ -631,7 +636,7 @@ def solve_gas_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_gu
     F = fl + fr + du
     dF = dfl + dfr
     if not math.isfinite(F):
-        return declined
+        return _declined()
     if F != 0.0:
         lo = p_v
         hi = math.inf
@@ -655,12 +660,12 @@ def solve_gas_pair(params, row_l, V_l, u_l, P_l, row_r, V_r, u_r, P_r, p_v, p_gu
                 P = P_new
                 done = True
         if not done:
-            return declined
+            return _declined()
         if not lo_known:
             f_lo = (gas_curve(V_l, P_l, c_l, gamma_l, p_v)[0]
                     + gas_curve(V_r, P_r, c_r, gamma_r, p_v)[0] + du)
             if not (math.isfinite(f_lo) and f_lo < 0.0):
-                return declined
+                return _declined()
     # _star_solution
     u_star = 0.5 * ((u_l - fl) + (u_r + fr))
     v_left, c_left, kind_left, w_left, b_left, c, d = gas_waves(V_l, P_l, c_l, gamma_l, P)

@@ -107,12 +107,24 @@ def _fan_faces(params, cell_f, cell_i, node_f, node_i, faces, j, inner, side):
     faces[F_PR, j] = p_0
 
 
+@njit(**INLINE)
+def _any_open(node_i, n):
+    """Whether any node 0..n has an open vacuum (NI_VAC): one branch-free scan, which the
+    compiler vectorises, before the pass that looks at each node."""
+    open_nodes = 0
+    for i in range(n + 1):
+        open_nodes |= node_i[NI_VAC, i]
+    return open_nodes != 0
+
+
 @njit(**JIT)
 def gas_border_faces(params, cell_f, cell_i, node_f, node_i, faces, bc_kind):
     """The faces of every gas cell next to an open vacuum (an interior vacuum node, a
     vacuum boundary or a wall the gas has left) at the start of a step; a serial pass in
     node order. A cell between two vacuums keeps its faces."""
     n = cell_f.shape[1]
+    if bc_kind[0] != BC_VACUUM and bc_kind[1] != BC_VACUUM and not _any_open(node_i, n):
+        return
     for i in range(n + 1):
         free = node_i[NI_VAC, i] != 0
         if i == 0 or i == n:

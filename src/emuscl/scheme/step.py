@@ -63,7 +63,7 @@ from .grid import (
     NI_STATUS, NI_TB, NI_VAC, STEP_DT_COLLAPSED, STEP_OK, STEP_RIEMANN_FAILED, TB_CRACKED,
     TB_OPENED, TB_UNBONDED, TB_UNBONDED_OPENED,
 )
-from .timestep import cell_mass, cfl_bound, choose_time_step
+from .timestep import cell_mass, cfl_bound, choose_time_step, node_cfl_bound
 from .update import update_cells, update_cells_parallel
 
 @njit(**INLINE)
@@ -343,10 +343,9 @@ def store_node_solution(params, cell_f, cell_i, node_f, node_i, i, order, eps, c
     node_f[N_UTM, i] = du_dt
     node_f[N_UTP, i] = du_dt
     node_f[N_PT, i] = dp_dt
-    bound = cfl_bound(dt_max, cfl, step_rule, cell_mass(cell_f, node_f, i - 1, geometry),
-                      res.w_left)
-    return marked, cfl_bound(bound, cfl, step_rule, cell_mass(cell_f, node_f, i, geometry),
-                             res.w_right)
+    return marked, node_cfl_bound(dt_max, cfl, step_rule,
+                                  cell_mass(cell_f, node_f, i - 1, geometry), res.w_left,
+                                  cell_mass(cell_f, node_f, i, geometry), res.w_right)
 
 
 def _solve_interior_nodes(params, cell_f, cell_i, node_f, node_i, faces, order, eps, cfl,

@@ -60,6 +60,18 @@ def cfl_bound(dt, cfl, step_rule, dm, w):
 
 
 @njit(**INLINE)
+def node_cfl_bound(dt, cfl, step_rule, dm_left, w_left, dm_right, w_right):
+    """:func:`cfl_bound` of the two slab ends at a node (masses ``dm_left``, ``dm_right``,
+    leading wave speeds ``w_left``, ``w_right``). Where both speeds are the same (a quiet
+    node) it divides once: cfl dm / w rounds monotonically in dm > 0, so the smaller
+    mass gives the smaller of the two bounds, the same number."""
+    if w_left == w_right:
+        return cfl_bound(dt, cfl, step_rule, min(dm_left, dm_right), w_left)
+    return cfl_bound(cfl_bound(dt, cfl, step_rule, dm_left, w_left), cfl, step_rule,
+                     dm_right, w_right)
+
+
+@njit(**INLINE)
 def cell_mass(cell_f, node_f, j, geometry):
     """Cell j's mass in the local planar mass coordinate (dm planar), the mass of the
     step bound (5.10) (:func:`emuscl.scheme.geometry.local_mass`)."""
