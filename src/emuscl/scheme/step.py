@@ -96,9 +96,15 @@ def _condensed_face_volumes(params, row, V, P, P_left, P_right, curve):
 
 @njit(**INLINE)
 def _face_ok(params, row, V, P):
+    return _face_ok_of(params, row, int(params[row, PHASE]), V, P)
+
+
+@njit(**INLINE)
+def _face_ok_of(params, row, phase, V, P):
+    """A face state inside the EOS of row ``row`` (of phase ``phase``)."""
     if not (V > 0.0 and math.isfinite(V) and math.isfinite(P)):
         return False
-    if int(params[row, PHASE]) == GAS:
+    if phase == GAS:
         return P > 0.0
     return P > minimum_pressure(params, row)
 
@@ -134,6 +140,14 @@ def cell_faces_on(params, cell_f, cell_i, faces, j, plain, curve):
     """:func:`cell_faces` with ``curve``, the cell's :func:`emuscl.eos.curve_of_state`
     if already taken (a solid), else NO_STATE_CURVE."""
     row = cell_i[CI_ROW, j]
+    cell_faces_of(params, cell_f, faces, j, plain, curve, row, int(params[row, PHASE]))
+
+
+@njit(**INLINE)
+def cell_faces_of(params, cell_f, faces, j, plain, curve, row, phase):
+    """:func:`cell_faces_on` of cell j with its material row and that row's phase read
+    already (the stores of a pass could alias the material table, so the compiler
+    would read them again)."""
     V = cell_f[C_V, j]
     u = cell_f[C_U, j]
     P = cell_f[C_P, j]
@@ -154,12 +168,13 @@ def cell_faces_on(params, cell_f, cell_i, faces, j, plain, curve):
         vl = V
         vr = V
         if dP != 0.0 or dV != 0.0:
-            if int(params[row, PHASE]) == GAS:
-                vl = face_volume(params, row, V, P, dV, pl, -0.5)
-                vr = face_volume(params, row, V, P, dV, pr, 0.5)
+            if phase == GAS:
+                vl = V + -0.5 * dV  # face_volume of a gas
+                vr = V + 0.5 * dV
             else:
                 vl, vr = _condensed_face_volumes(params, row, V, P, pl, pr, curve)
-        ok = _face_ok(params, row, vl, pl) and _face_ok(params, row, vr, pr)
+        ok = (_face_ok_of(params, row, phase, vl, pl)
+              and _face_ok_of(params, row, phase, vr, pr))
     if not ok:
         cell_f[C_SV, j] = 0.0
         cell_f[C_SU, j] = 0.0
@@ -471,6 +486,8 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
         node_f[N_XM, n] += node_f[N_AVG_U_MINUS, n] * dt
         node_f[N_XP, n] += node_f[N_AVG_U_PLUS, n] * dt
     curve = NO_STATE_CURVE
+    row = cell_i[CI_ROW, j]
+    phase = int(params[row, PHASE])  # read once: the pass's stores could alias params
     vac_left = node_i[NI_VAC, j] != 0 or (j == 0 and left_open)
     vac_right = node_i[NI_VAC, j + 1] != 0 or (j == n - 1 and right_open)
     if order != 2 and not beside_gas_border_cell(params, cell_i, node_f, j):
@@ -484,7 +501,6 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
         cell_f[C_SU, j] = 0.0
         cell_f[C_SP, j] = 0.0
     else:
-        row = cell_i[CI_ROW, j]
         back = max(j - 1, 0)  # a missing neighbour's difference is replaced below
         ahead = min(j + 1, n - 1)
         raw_u = node_f[N_AVG_U_MINUS, j + 1] - node_f[N_AVG_U_PLUS, j]
@@ -504,7 +520,7 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
             back_u, back_p, back_v = forward_u, forward_p, forward_v
         elif vac_right:
             forward_u, forward_p, forward_v = back_u, back_p, back_v
-        if limiter == LIMITER_ADAPTIVE and int(params[row, PHASE]) == GAS:
+        if limiter == LIMITER_ADAPTIVE and phase == GAS:
             bound_u, bound = adaptive_bounds(raw_u)
             raw_v = node_f[N_AVG_V_MINUS, j + 1] - node_f[N_AVG_V_PLUS, j]
             du = bounded_van_leer(raw_u, back_u, forward_u, bound_u)
@@ -514,7 +530,7 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
             du = _van_leer(raw_u, back_u, forward_u)
             dp = _van_leer(raw_p, back_p, forward_p)
             dv = 0.0
-            if int(params[row, PHASE]) == GAS:
+            if phase == GAS:
                 raw_v = node_f[N_AVG_V_MINUS, j + 1] - node_f[N_AVG_V_PLUS, j]
                 dv = _van_leer(raw_v, back_v, forward_v)
         V = cell_f[C_V, j]
@@ -523,17 +539,18 @@ def new_cell_slopes(params, cell_f, cell_i, node_i, node_f, dt, order, faces, j,
         # the cell's curve): a non-positive du needs no V_v
         if du > 0.0 or P < params[row, P_V]:
             v_v = math.inf  # a gas's (threshold_volume), without the call
-            phase = int(params[row, PHASE])
             if phase == SOLID and (plain or not is_mie_gruneisen(params, row)):
                 curve = curve_of_state(params, row, V, P)  # the faces' curve too
                 v_v = curve_threshold_volume(V, curve, params[row, P_V] - P)
             elif phase != GAS:
                 v_v = threshold_volume(params, row, V, P, cell_f[C_TAU, j])
-            du = min(du, V * (1.0 - V / v_v) * cell_mass(cell_f, node_f, j, geometry) / dt)
+            # V (1 - V/V_v) is V itself for V_v = inf and a finite V (V/inf = 0)
+            room = V if v_v == math.inf and math.isfinite(V) else V * (1.0 - V / v_v)
+            du = min(du, room * cell_mass(cell_f, node_f, j, geometry) / dt)
         cell_f[C_SV, j] = dv
         cell_f[C_SU, j] = du
         cell_f[C_SP, j] = dp
-    cell_faces_on(params, cell_f, cell_i, faces, j, plain, curve)
+    cell_faces_of(params, cell_f, faces, j, plain, curve, row, phase)
 
 
 @njit(**INLINE)
