@@ -70,8 +70,14 @@ from .update import update_cells, update_cells_parallel
 def face_volume(params, row, V, P, dV, P_face, half):
     """V at a cell face: on the cell's own curve for solid/water, linear for gas."""
     if int(params[row, PHASE]) == GAS:
-        return V + half * dV
+        return gas_face_volume(V, dV, half)
     return _condensed_face_volume(params, row, V, P, P_face)
+
+
+@njit(**INLINE)
+def gas_face_volume(V, dV, half):
+    """V at the face ``half`` (-1/2 left, +1/2 right) of a gas cell: linear in its slope."""
+    return V + half * dV
 
 
 @njit(**JIT)
@@ -169,8 +175,8 @@ def cell_faces_of(params, cell_f, faces, j, plain, curve, row, phase):
         vr = V
         if dP != 0.0 or dV != 0.0:
             if phase == GAS:
-                vl = V + -0.5 * dV  # face_volume of a gas
-                vr = V + 0.5 * dV
+                vl = gas_face_volume(V, dV, -0.5)
+                vr = gas_face_volume(V, dV, 0.5)
             else:
                 vl, vr = _condensed_face_volumes(params, row, V, P, pl, pr, curve)
         ok = (_face_ok_of(params, row, phase, vl, pl)
