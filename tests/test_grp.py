@@ -53,7 +53,8 @@ from emuscl.riemann.wavecurves import (
     side_waves,
     wave_curve,
 )
-from emuscl.scheme.step import face_volume
+from emuscl.eos import NO_STATE_CURVE
+from emuscl.scheme.step import condensed_face_volumes
 
 # (material, left (rho, p), right p, the left wave's pattern): a rarefaction moves left.
 FANS = {
@@ -185,7 +186,7 @@ def isentrope_volume(params, row, V, P, p_new):
     (like the scheme's faces) on the cell's isentrope (gas) or p-V curve (water, solid)."""
     if int(params[row, mats.PHASE]) == mats.GAS:
         return V * (P / p_new) ** (1.0 / params[row, mats.GAMMA])
-    return face_volume(params, row, V, P, 0.0, p_new, 0.0)
+    return condensed_face_volumes(params, row, V, P, p_new, p_new, NO_STATE_CURVE)[0]
 
 
 def shock_residual(params, row, state, slopes, star, rates, sign, tau):

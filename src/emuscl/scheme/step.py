@@ -67,31 +67,15 @@ from .timestep import cell_mass, cfl_bound, choose_time_step, node_cfl_bound
 from .update import update_cells, update_cells_parallel
 
 @njit(**INLINE)
-def face_volume(params, row, V, P, dV, P_face, half):
-    """V at a cell face: on the cell's own curve for solid/water, linear for gas."""
-    if int(params[row, PHASE]) == GAS:
-        return gas_face_volume(V, dV, half)
-    return _condensed_face_volume(params, row, V, P, P_face)
-
-
-@njit(**INLINE)
 def gas_face_volume(V, dV, half):
     """V at the face ``half`` (-1/2 left, +1/2 right) of a gas cell: linear in its slope."""
     return V + half * dV
 
 
 @njit(**JIT)
-def _condensed_face_volume(params, row, V, P, P_face):
-    """:func:`face_volume` of a water or solid cell: its own p-V curve through (V, P)."""
-    if int(params[row, PHASE]) == WATER:
-        return water_volume(params, row, P_face)
-    return curve_volume(V, curve_of_state(params, row, V, P), P_face - P)
-
-
-@njit(**JIT)
-def _condensed_face_volumes(params, row, V, P, P_left, P_right, curve):
+def condensed_face_volumes(params, row, V, P, P_left, P_right, curve):
     """The volumes of a water or solid cell's faces at P_left and P_right on its own p-V
-    curve through (V, P) (:func:`face_volume`), the curve summarised once: ``curve``, a
+    curve through (V, P), the curve summarised once: ``curve``, a
     solid's :func:`emuscl.eos.curve_of_state` if already taken, else NO_STATE_CURVE."""
     if int(params[row, PHASE]) == WATER:
         return water_volume(params, row, P_left), water_volume(params, row, P_right)
@@ -178,7 +162,7 @@ def cell_faces_of(params, cell_f, faces, j, plain, curve, row, phase):
                 vl = gas_face_volume(V, dV, -0.5)
                 vr = gas_face_volume(V, dV, 0.5)
             else:
-                vl, vr = _condensed_face_volumes(params, row, V, P, pl, pr, curve)
+                vl, vr = condensed_face_volumes(params, row, V, P, pl, pr, curve)
         ok = (_face_ok_of(params, row, phase, vl, pl)
               and _face_ok_of(params, row, phase, vr, pr))
     if not ok:
